@@ -1,0 +1,75 @@
+// Statistical background subtraction with shadow suppression (the paper's Sec. 2 front end).
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <opencv2/video/background_segm.hpp>
+
+#include <vector>
+
+namespace locomotion {
+
+// Which OpenCV background model to run.
+enum class BackgroundMethod { Mog2, Knn };
+
+// Mask values written by BackgroundSubtractor::apply.
+constexpr unsigned char kMaskBackground = 0;
+constexpr unsigned char kMaskShadow = 127;
+constexpr unsigned char kMaskForeground = 255;
+
+// Settings of the background model; defaults are OpenCV's except where noted.
+struct BackgroundParams {
+  BackgroundMethod method = BackgroundMethod::Mog2;
+  int history = 500;
+  // MOG2: squared Mahalanobis distance; KNN: squared distance threshold (OpenCV default 400).
+  double var_threshold = 16.0;
+  // < 0: automatic (1 / min(frames seen, history)); 0: frozen model; 1: last frame only.
+  double learning_rate = -1.0;
+  bool detect_shadows = true;
+  // Side of the square structuring element for opening then closing; 0 disables clean-up.
+  int morph_size = 3;
+  // Connected components smaller than this many pixels (in processing resolution) are dropped.
+  int min_blob_area = 50;
+};
+
+// One connected foreground region, in the pixel coordinates of the mask it was found in.
+struct Blob {
+  cv::Rect box;
+  int area = 0;
+  cv::Point2d centroid;
+};
+
+// A background model over a stream of same-size BGR or gray frames.
+class BackgroundSubtractor {
+public:
+  explicit BackgroundSubtractor(const BackgroundParams &params = {});
+
+  // Feeds one frame; writes the cleaned mask (0 background, 127 shadow when shown, 255
+  // foreground) into mask and the foreground blobs into blobs. A frame of another size or type
+  // than the last one resets the model. Reuses the buffers of mask and blobs.
+  void apply(const cv::Mat &frame, cv::Mat &mask, std::vector<Blob> &blobs, bool keep_shadows = false);
+
+  // Forgets everything learned; the next frame starts a new model.
+  void reset();
+
+  const BackgroundParams &params() const { return params_; }
+  // Frames fed since the last reset.
+  long frames() const { return frames_; }
+
+private:
+  void create();
+
+  BackgroundParams params_;
+  cv::Ptr<cv::BackgroundSubtractor> model_;
+  cv::Size size_;
+  int type_ = -1;
+  long frames_ = 0;
+  cv::Mat kernel_;
+  cv::Mat raw_, labels_, stats_, centroids_;
+};
+
+// Finds connected components of mask == 255 of at least min_area pixels; drops smaller ones from
+// mask as well. labels, stats and centroids are scratch buffers kept by the caller.
+void find_blobs(cv::Mat &mask, int min_area, std::vector<Blob> &blobs, cv::Mat &labels,
+                cv::Mat &stats, cv::Mat &centroids);
+
+} // namespace locomotion

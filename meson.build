@@ -1,0 +1,55 @@
+project('gst-locomotion', ['c', 'cpp'],
+  version : '0.1.0',
+  license : 'LGPL-2.1-or-later',
+  meson_version : '>= 1.0.0',
+  default_options : [
+    'warning_level=2',
+    'cpp_std=c++17',
+    'c_std=gnu11',
+    'buildtype=debugoptimized',
+  ])
+
+gst_api_version = '1.0'
+gst_req = '>= 1.22'
+
+# Core (no GStreamer): OpenCV and Eigen.
+opencv_dep = dependency('opencv4', version : '>= 4.5')
+eigen_dep = dependency('eigen3', version : '>= 3.3')
+json_dep = dependency('nlohmann_json', version : '>= 3.9')
+
+# Plugin side.
+gst_dep = dependency('gstreamer-1.0', version : gst_req)
+gstbase_dep = dependency('gstreamer-base-1.0', version : gst_req)
+gstvideo_dep = dependency('gstreamer-video-1.0', version : gst_req)
+gstapp_dep = dependency('gstreamer-app-1.0', version : gst_req)
+gstcheck_dep = dependency('gstreamer-check-1.0', version : gst_req, required : get_option('tests'))
+gtest_dep = dependency('gtest', main : false, required : get_option('tests'))
+gtest_main_dep = dependency('gtest', main : true, required : get_option('tests'))
+
+plugins_install_dir = join_paths(get_option('libdir'), 'gstreamer-1.0')
+
+cdata = configuration_data()
+cdata.set_quoted('PACKAGE', 'gst-locomotion')
+cdata.set_quoted('VERSION', meson.project_version())
+cdata.set_quoted('PACKAGE_VERSION', meson.project_version())
+cdata.set_quoted('GST_LICENSE', 'LGPL')
+cdata.set_quoted('GST_PACKAGE_NAME', 'gst-locomotion')
+cdata.set_quoted('GST_PACKAGE_ORIGIN', 'https://github.com/gst-locomotion/gst-locomotion')
+cdata.set_quoted('LOCOMOTION_DATADIR',
+  join_paths(get_option('prefix'), get_option('datadir'), 'gst-locomotion'))
+configure_file(output : 'config.h', configuration : cdata)
+config_inc = include_directories('.')
+
+subdir('src')
+subdir('gst-libs/gst/locomotion')
+subdir('gst')
+subdir('tools')
+if get_option('tests').allowed()
+  subdir('tests')
+endif
+if get_option('examples').allowed()
+  subdir('examples')
+endif
+if get_option('bench').allowed()
+  subdir('bench')
+endif

@@ -1,0 +1,176 @@
+// Background subtraction on synthetic scenes whose foreground is known exactly.
+#include "locomotion/background.hpp"
+
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <random>
+
+using namespace locomotion;
+
+namespace {
+
+// A textured static background: smooth gradients plus fixed noise, so MOG2 has variance to learn.
+cv::Mat make_background(cv::Size size, unsigned seed = 1)
+{
+  cv::Mat bg(size, CV_8UC3);
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> noise(-6, 6);
+  for (int y = 0; y < size.height; ++y)
+    for (int x = 0; x < size.width; ++x) {
+      auto &p = bg.at<cv::Vec3b>(y, x);
+      p[0] = cv::saturate_cast<uchar>(80 + x / 4 + noise(rng));
+      p[1] = cv::saturate_cast<uchar>(110 + y / 3 + noise(rng));
+      p[2] = cv::saturate_cast<uchar>(140 - x / 5 + noise(rng));
+    }
+  return bg;
+}
+
+// Per-frame sensor noise on top of the background.
+void add_noise(cv::Mat &frame, std::mt19937 &rng)
+{
+  cv::Mat n(frame.size(), CV_16SC3);
+  cv::randn(n, 0, 2.0);
+  cv::Mat f16;
+  frame.convertTo(f16, CV_16SC3);
+  f16 += n;
+  f16.convertTo(frame, CV_8UC3);
+  (void)rng;
+}
+
+double iou(const cv::Mat &mask, const cv::Rect &r)
+{
+  cv::Mat truth = cv::Mat::zeros(mask.size(), CV_8U);
+  truth(r).setTo(255);
+  const double inter = cv::countNonZero((mask == 255) & truth);
+  const double uni = cv::countNonZero((mask == 255) | truth);
+  return uni > 0 ? inter / uni : 0.0;
+}
+
+} // namespace
+
+TEST(BackgroundSubtractor, MovingSquareIsForeground)
+{
+  const cv::Size size(160, 120);
+  const cv::Mat bg = make_background(size);
+  std::mt19937 rng(7);
+  BackgroundSubtractor sub;
+  cv::Mat mask;
+  std::vector<Blob> blobs;
+  cv::Rect square;
+  for (int i = 0; i < 80; ++i) {
+    cv::Mat frame = bg.clone();
+    if (i >= 40) {
+      square = cv::Rect(10 + 2 * (i - 40), 40, 24, 24);
+      frame(square).setTo(cv::Scalar(20, 200, 30));
+    }
+    add_noise(frame, rng);
+    sub.apply(frame, mask, blobs);
+  }
+  EXPECT_GE(iou(mask, square), 0.8);
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_NEAR(blobs[0].box.x, square.x, 2);
+  EXPECT_NEAR(blobs[0].box.width, square.width, 3);
+  EXPECT_NEAR(blobs[0].area, square.area(), square.area() * 0.2);
+}
+
+TEST(BackgroundSubtractor, ShadowIsNotForeground)
+{
+  const cv::Size size(160, 120);
+  const cv::Mat bg = make_background(size);
+  std::mt19937 rng(3);
+  BackgroundParams p;
+  p.detect_shadows = true;
+  BackgroundSubtractor sub(p);
+  cv::Mat mask;
+  std::vector<Blob> blobs;
+  const cv::Rect shadow(60, 30, 50, 40);
+  for (int i = 0; i < 60; ++i) {
+    cv::Mat frame = bg.clone();
+    if (i >= 40) {
+      // A shadow darkens the background by the same factor on every channel.
+      cv::Mat roi = frame(shadow);
+      roi.convertTo(roi, -1, 0.65, 0);
+    }
+    add_noise(frame, rng);
+    sub.apply(frame, mask, blobs);
+  }
+  const double fg = cv::countNonZero(mask(shadow) == kMaskForeground);
+  EXPECT_LT(fg / shadow.area(), 0.05);
+  EXPECT_TRUE(blobs.empty());
+
+  // Without shadow detection the same region is foreground.
+  p.detect_shadows = false;
+  BackgroundSubtractor plain(p);
+  for (int i = 0; i < 60; ++i) {
+    cv::Mat frame = bg.clone();
+    if (i >= 40) {
+      cv::Mat roi = frame(shadow);
+      roi.convertTo(roi, -1, 0.65, 0);
+    }
+    add_noise(frame, rng);
+    plain.apply(frame, mask, blobs);
+  }
+  EXPECT_GE(iou(mask, shadow), 0.8);
+}
+
+TEST(BackgroundSubtractor, KnnFindsTheSquareToo)
+{
+  const cv::Size size(160, 120);
+  const cv::Mat bg = make_background(size);
+  std::mt19937 rng(11);
+  BackgroundParams p;
+  p.method = BackgroundMethod::Knn;
+  p.var_threshold = 400;
+  BackgroundSubtractor sub(p);
+  cv::Mat mask;
+  std::vector<Blob> blobs;
+  cv::Rect square;
+  for (int i = 0; i < 80; ++i) {
+    cv::Mat frame = bg.clone();
+    if (i >= 40) {
+      square = cv::Rect(100 - 2 * (i - 40), 50, 20, 30);
+      frame(square).setTo(cv::Scalar(240, 240, 240));
+    }
+    add_noise(frame, rng);
+    sub.apply(frame, mask, blobs);
+  }
+  EXPECT_GE(iou(mask, square), 0.8);
+}
+
+TEST(BackgroundSubtractor, SmallBlobsAreDropped)
+{
+  cv::Mat mask = cv::Mat::zeros(50, 50, CV_8U);
+  mask(cv::Rect(2, 2, 3, 3)).setTo(255);    // 9 px
+  mask(cv::Rect(20, 20, 10, 10)).setTo(255); // 100 px
+  std::vector<Blob> blobs;
+  cv::Mat l, s, c;
+  find_blobs(mask, 20, blobs, l, s, c);
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_EQ(blobs[0].area, 100);
+  EXPECT_EQ(blobs[0].box, cv::Rect(20, 20, 10, 10));
+  EXPECT_EQ(cv::countNonZero(mask), 100);
+}
+
+TEST(BackgroundSubtractor, SizeChangeResetsTheModel)
+{
+  BackgroundSubtractor sub;
+  cv::Mat mask;
+  std::vector<Blob> blobs;
+  for (int i = 0; i < 5; ++i)
+    sub.apply(make_background({64, 48}), mask, blobs);
+  EXPECT_EQ(sub.frames(), 5);
+  sub.apply(make_background({80, 60}), mask, blobs);
+  EXPECT_EQ(sub.frames(), 1);
+  EXPECT_EQ(mask.size(), cv::Size(80, 60));
+}
+
+TEST(BackgroundSubtractor, RejectsBadInput)
+{
+  EXPECT_THROW(BackgroundSubtractor({BackgroundMethod::Mog2, 0}), std::invalid_argument);
+  BackgroundSubtractor sub;
+  cv::Mat mask;
+  std::vector<Blob> blobs;
+  EXPECT_THROW(sub.apply(cv::Mat(), mask, blobs), std::invalid_argument);
+  EXPECT_THROW(sub.apply(cv::Mat(10, 10, CV_32FC1), mask, blobs), std::invalid_argument);
+}

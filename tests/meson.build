@@ -1,0 +1,23 @@
+# Unit tests of the core (GoogleTest), element tests (GstHarness + GoogleTest) and pipeline tests.
+shared_dir = join_paths(meson.project_source_root(), '..', 'shared')
+
+test_env = environment()
+test_env.set('LOCOMOTION_SHARED_DIR', shared_dir)
+test_env.set('LOCOMOTION_SOURCE_DIR', meson.project_source_root())
+test_env.set('LOCOMOTION_BUILD_DIR', meson.project_build_root())
+test_env.set('GST_PLUGIN_PATH', join_paths(meson.project_build_root(), 'gst'))
+test_env.set('GST_REGISTRY', join_paths(meson.project_build_root(), 'tests', 'registry.bin'))
+test_env.set('GST_DEBUG', '*:2')
+
+# Core unit tests: one executable per module; keep the list sorted.
+core_tests = [
+  'background',
+]
+
+foreach t : core_tests
+  exe = executable('test-core-' + t, join_paths('core', 'test_' + t + '.cpp'),
+    dependencies : [locomotion_core_dep, gtest_main_dep])
+  test('core-' + t, exe, env : test_env, protocol : 'gtest', suite : 'core', timeout : 300)
+endforeach
+
+subdir('gst')
