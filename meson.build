@@ -13,8 +13,8 @@ gst_api_version = '1.0'
 gst_req = '>= 1.22'
 
 # Core (no GStreamer): OpenCV and Eigen.
-opencv_dep = dependency('opencv4', version : '>= 4.5')
-eigen_dep = dependency('eigen3', version : '>= 3.3')
+opencv_dep = dependency('opencv4', version : '>= 4.5', include_type : 'system')
+eigen_dep = dependency('eigen3', version : '>= 3.3', include_type : 'system')
 json_dep = dependency('nlohmann_json', version : '>= 3.9')
 
 # Plugin side.
@@ -25,6 +25,8 @@ gstapp_dep = dependency('gstreamer-app-1.0', version : gst_req)
 gstcheck_dep = dependency('gstreamer-check-1.0', version : gst_req, required : get_option('tests'))
 gtest_dep = dependency('gtest', main : false, required : get_option('tests'))
 gtest_main_dep = dependency('gtest', main : true, required : get_option('tests'))
+
+libm_dep = meson.get_compiler('c').find_library('m', required : false)
 
 plugins_install_dir = join_paths(get_option('libdir'), 'gstreamer-1.0')
 

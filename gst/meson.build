@@ -1,1 +1,15 @@
-# placeholder
+# The plugin: one shared module, libgstlocomotion.so, registering every element.
+plugin_sources = files(
+  'gstbgsub.cpp',
+  'gstlocoframe.cpp',
+  'plugin.cpp',
+)
+
+gstlocomotion_plugin = shared_module('gstlocomotion', plugin_sources,
+  cpp_args : ['-DHAVE_CONFIG_H'],
+  include_directories : [config_inc],
+  dependencies : [locomotion_core_dep, gstlocomotion_meta_dep, gst_dep, gstbase_dep,
+    gstvideo_dep],
+  gnu_symbol_visibility : 'hidden',
+  install : true,
+  install_dir : plugins_install_dir)

@@ -5,7 +5,8 @@
 
 #include <stdexcept>
 
-namespace locomotion {
+namespace locomotion
+{
 
 BackgroundSubtractor::BackgroundSubtractor(const BackgroundParams &params) : params_(params)
 {
@@ -13,10 +14,26 @@ BackgroundSubtractor::BackgroundSubtractor(const BackgroundParams &params) : par
     throw std::invalid_argument("background history must be at least 1 frame");
   if (params_.var_threshold <= 0)
     throw std::invalid_argument("background variance threshold must be positive");
-  if (params_.learning_rate > 1)
-    throw std::invalid_argument("background learning rate must be at most 1 (or < 0 for automatic)");
-  if (params_.morph_size > 0)
-    kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, {params_.morph_size, params_.morph_size});
+  set_learning_rate(params_.learning_rate);
+  set_cleanup(params_.morph_size, params_.min_blob_area);
+}
+
+void BackgroundSubtractor::set_learning_rate(double rate)
+{
+  if (rate > 1)
+    throw std::invalid_argument(
+        "background learning rate must be at most 1 (or < 0 for automatic)");
+  params_.learning_rate = rate;
+}
+
+void BackgroundSubtractor::set_cleanup(int morph_size, int min_blob_area)
+{
+  if (morph_size < 0 || min_blob_area < 0)
+    throw std::invalid_argument("morphology size and minimum blob area must not be negative");
+  params_.morph_size = morph_size;
+  params_.min_blob_area = min_blob_area;
+  kernel_ = morph_size > 0 ? cv::getStructuringElement(cv::MORPH_ELLIPSE, {morph_size, morph_size})
+                           : cv::Mat();
 }
 
 void BackgroundSubtractor::create()

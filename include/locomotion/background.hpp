@@ -6,7 +6,8 @@
 
 #include <vector>
 
-namespace locomotion {
+namespace locomotion
+{
 
 // Which OpenCV background model to run.
 enum class BackgroundMethod { Mog2, Knn };
@@ -39,17 +40,23 @@ struct Blob {
 };
 
 // A background model over a stream of same-size BGR or gray frames.
-class BackgroundSubtractor {
+class BackgroundSubtractor
+{
 public:
   explicit BackgroundSubtractor(const BackgroundParams &params = {});
 
   // Feeds one frame; writes the cleaned mask (0 background, 127 shadow when shown, 255
   // foreground) into mask and the foreground blobs into blobs. A frame of another size or type
   // than the last one resets the model. Reuses the buffers of mask and blobs.
-  void apply(const cv::Mat &frame, cv::Mat &mask, std::vector<Blob> &blobs, bool keep_shadows = false);
+  void apply(const cv::Mat &frame, cv::Mat &mask, std::vector<Blob> &blobs,
+             bool keep_shadows = false);
 
   // Forgets everything learned; the next frame starts a new model.
   void reset();
+
+  // Settings that take effect at the next frame without restarting the model.
+  void set_learning_rate(double rate);
+  void set_cleanup(int morph_size, int min_blob_area);
 
   const BackgroundParams &params() const { return params_; }
   // Frames fed since the last reset.

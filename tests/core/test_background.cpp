@@ -8,7 +8,8 @@
 
 using namespace locomotion;
 
-namespace {
+namespace
+{
 
 // A textured static background: smooth gradients plus fixed noise, so MOG2 has variance to learn.
 cv::Mat make_background(cv::Size size, unsigned seed = 1)
@@ -84,14 +85,18 @@ TEST(BackgroundSubtractor, ShadowIsNotForeground)
   BackgroundSubtractor sub(p);
   cv::Mat mask;
   std::vector<Blob> blobs;
-  const cv::Rect shadow(60, 30, 50, 40);
+  // A shadow that moves as a walker's does darkens the background by one factor on every
+  // channel (a still one would be learned into the background, as it should be).
+  cv::Rect shadow;
+  auto darken = [&](cv::Mat &frame, int i) {
+    shadow = cv::Rect(20 + 4 * (i - 40), 30, 40, 40);
+    cv::Mat roi = frame(shadow);
+    roi.convertTo(roi, -1, 0.65, 0);
+  };
   for (int i = 0; i < 60; ++i) {
     cv::Mat frame = bg.clone();
-    if (i >= 40) {
-      // A shadow darkens the background by the same factor on every channel.
-      cv::Mat roi = frame(shadow);
-      roi.convertTo(roi, -1, 0.65, 0);
-    }
+    if (i >= 40)
+      darken(frame, i);
     add_noise(frame, rng);
     sub.apply(frame, mask, blobs);
   }
@@ -104,10 +109,8 @@ TEST(BackgroundSubtractor, ShadowIsNotForeground)
   BackgroundSubtractor plain(p);
   for (int i = 0; i < 60; ++i) {
     cv::Mat frame = bg.clone();
-    if (i >= 40) {
-      cv::Mat roi = frame(shadow);
-      roi.convertTo(roi, -1, 0.65, 0);
-    }
+    if (i >= 40)
+      darken(frame, i);
     add_noise(frame, rng);
     plain.apply(frame, mask, blobs);
   }
@@ -141,7 +144,7 @@ TEST(BackgroundSubtractor, KnnFindsTheSquareToo)
 TEST(BackgroundSubtractor, SmallBlobsAreDropped)
 {
   cv::Mat mask = cv::Mat::zeros(50, 50, CV_8U);
-  mask(cv::Rect(2, 2, 3, 3)).setTo(255);    // 9 px
+  mask(cv::Rect(2, 2, 3, 3)).setTo(255);     // 9 px
   mask(cv::Rect(20, 20, 10, 10)).setTo(255); // 100 px
   std::vector<Blob> blobs;
   cv::Mat l, s, c;

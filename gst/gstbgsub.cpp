@@ -1,0 +1,533 @@
+/* gst-locomotion: statistical background subtraction
+ * Copyright (C) 2026 gst-locomotion developers
+ *
+ * This library is free software; you can redistribute it and/or modify it under the terms of the
+ * GNU Library General Public License as published by the Free Software Foundation; either
+ * version 2 of the License, or (at your option) any later version.
+ */
+
+/**
+ * SECTION:element-bgsub
+ * @title: bgsub
+ *
+ * Statistical background subtraction (OpenCV's MOG2 or KNN) with shadow suppression: the first
+ * step of the locomotion chain. Each frame passes on unchanged, carrying a #GstLocoMaskMeta: the
+ * foreground mask (shadows are not foreground) and its connected regions (blobs) in frame pixels.
+ * `humantrack` reads it.
+ *
+ * The model restarts when the caps change (a new resolution or format) and on a flushing seek.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! decodebin ! \
+ *     videoconvert ! bgsub show-mask=true ! videoconvert ! x264enc ! mp4mux ! filesink
+ * location=mask.mp4
+ * ]| writes a video of the foreground mask: moving people white, their shadows grey, the rest
+ * black.
+ */
+
+#ifdef HAVE_CONFIG_H
+#include "config.h"
+#endif
+
+#include "gstbgsub.h"
+#include "gstlocoframe.h"
+
+#include <gst/locomotion/locomotion.h>
+#include <locomotion/background.hpp>
+
+#include <opencv2/core.hpp>
+
+#include <cmath>
+#include <memory>
+#include <vector>
+
+GST_DEBUG_CATEGORY_STATIC (gst_bg_sub_debug);
+#define GST_CAT_DEFAULT gst_bg_sub_debug
+
+enum {
+  PROP_0,
+  PROP_METHOD,
+  PROP_HISTORY,
+  PROP_VAR_THRESHOLD,
+  PROP_LEARNING_RATE,
+  PROP_DETECT_SHADOWS,
+  PROP_SCALE,
+  PROP_MORPH_SIZE,
+  PROP_MIN_BLOB_AREA,
+  PROP_SHOW_MASK,
+};
+
+typedef enum {
+  GST_BG_SUB_METHOD_MOG2,
+  GST_BG_SUB_METHOD_KNN,
+} GstBgSubMethod;
+
+#define DEFAULT_PROP_METHOD GST_BG_SUB_METHOD_MOG2
+#define DEFAULT_PROP_HISTORY 500
+#define DEFAULT_PROP_VAR_THRESHOLD 16.0
+#define DEFAULT_PROP_LEARNING_RATE -1.0
+#define DEFAULT_PROP_DETECT_SHADOWS TRUE
+#define DEFAULT_PROP_SCALE 1.0
+#define DEFAULT_PROP_MORPH_SIZE 3
+#define DEFAULT_PROP_MIN_BLOB_AREA 100
+#define DEFAULT_PROP_SHOW_MASK FALSE
+
+/* C++ state, made with new in init and deleted in finalize. */
+struct GstBgSubPrivate {
+  /* Properties (under the object lock). */
+  GstBgSubMethod method = DEFAULT_PROP_METHOD;
+  int history = DEFAULT_PROP_HISTORY;
+  double var_threshold = DEFAULT_PROP_VAR_THRESHOLD;
+  double learning_rate = DEFAULT_PROP_LEARNING_RATE;
+  bool detect_shadows = DEFAULT_PROP_DETECT_SHADOWS;
+  double scale = DEFAULT_PROP_SCALE;
+  int morph_size = DEFAULT_PROP_MORPH_SIZE;
+  int min_blob_area = DEFAULT_PROP_MIN_BLOB_AREA;
+  bool show_mask = DEFAULT_PROP_SHOW_MASK;
+  /* A property that shapes the model changed: rebuild it at the next frame. */
+  bool model_dirty = true;
+  /* learning-rate, morph-size or min-blob-area changed: apply without a restart. */
+  bool tuning_dirty = false;
+
+  /* Streaming state. */
+  std::unique_ptr<locomotion::BackgroundSubtractor> model;
+  cv::Size work_size;
+  GstBufferPool *mask_pool = nullptr;
+  guint mask_stride = 0;
+  LocoFrameConverter converter;
+  std::vector<locomotion::Blob> blobs;
+  std::vector<GstLocoBlob> meta_blobs;
+  cv::Mat show_scratch;
+};
+
+struct _GstBgSub {
+  GstVideoFilter parent;
+  GstBgSubPrivate *priv;
+};
+
+#define gst_bg_sub_parent_class parent_class
+G_DEFINE_TYPE (GstBgSub, gst_bg_sub, GST_TYPE_VIDEO_FILTER);
+GST_ELEMENT_REGISTER_DEFINE (bgsub, "bgsub", GST_RANK_NONE, GST_TYPE_BG_SUB);
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE ("sink", GST_PAD_SINK,
+    GST_PAD_ALWAYS, GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (LOCO_VIDEO_FORMATS)));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE (
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (LOCO_VIDEO_FORMATS)));
+
+GType
+gst_bg_sub_method_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    { GST_BG_SUB_METHOD_MOG2, "Gaussian mixture per pixel (Zivkovic 2004, OpenCV MOG2)", "mog2" },
+    { GST_BG_SUB_METHOD_KNN, "K nearest neighbours per pixel (Zivkovic 2006, OpenCV KNN)", "knn" },
+    { 0, NULL, NULL },
+  };
+  if (g_once_init_enter (&type))
+    g_once_init_leave (&type, g_enum_register_static ("GstBgSubMethod", values));
+  return type;
+}
+
+static void gst_bg_sub_set_property (
+    GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec);
+static void gst_bg_sub_get_property (
+    GObject *object, guint prop_id, GValue *value, GParamSpec *pspec);
+static void gst_bg_sub_finalize (GObject *object);
+static gboolean gst_bg_sub_stop (GstBaseTransform *trans);
+static gboolean gst_bg_sub_sink_event (GstBaseTransform *trans, GstEvent *event);
+static gboolean gst_bg_sub_set_info (GstVideoFilter *filter, GstCaps *incaps, GstVideoInfo *in_info,
+    GstCaps *outcaps, GstVideoInfo *out_info);
+static GstFlowReturn gst_bg_sub_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame);
+
+static void
+gst_bg_sub_class_init (GstBgSubClass *klass)
+{
+  GObjectClass *gobject_class = G_OBJECT_CLASS (klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
+  GstBaseTransformClass *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
+  GstVideoFilterClass *filter_class = GST_VIDEO_FILTER_CLASS (klass);
+  const GParamFlags flags =
+      (GParamFlags)(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING);
+
+  gobject_class->set_property = gst_bg_sub_set_property;
+  gobject_class->get_property = gst_bg_sub_get_property;
+  gobject_class->finalize = gst_bg_sub_finalize;
+
+  /**
+   * GstBgSub:method:
+   *
+   * The per-pixel background model. Changing it restarts the model.
+   */
+  g_object_class_install_property (gobject_class, PROP_METHOD,
+      g_param_spec_enum ("method", "Method",
+          "Background model: mog2 (Gaussian mixture) or knn (nearest neighbours); changing it "
+          "restarts the model",
+          GST_TYPE_BG_SUB_METHOD, DEFAULT_PROP_METHOD, flags));
+  /**
+   * GstBgSub:history:
+   *
+   * How many frames the model remembers; with automatic learning rate a still object joins the
+   * background after about this many frames.
+   */
+  g_object_class_install_property (gobject_class, PROP_HISTORY,
+      g_param_spec_int ("history", "History",
+          "Frames the background model remembers (restarts the model)", 1, G_MAXINT,
+          DEFAULT_PROP_HISTORY, flags));
+  /**
+   * GstBgSub:var-threshold:
+   *
+   * Decision threshold: squared Mahalanobis distance for mog2 (OpenCV default 16), squared
+   * distance for knn (OpenCV default 400).
+   */
+  g_object_class_install_property (gobject_class, PROP_VAR_THRESHOLD,
+      g_param_spec_double ("var-threshold", "Variance threshold",
+          "How far a pixel must be from the background model to be foreground: squared "
+          "Mahalanobis distance for mog2 (try 16), squared distance for knn (try 400); "
+          "restarts the model",
+          0.01, G_MAXDOUBLE, DEFAULT_PROP_VAR_THRESHOLD, flags));
+  /**
+   * GstBgSub:learning-rate:
+   *
+   * How fast the background adapts per frame.
+   */
+  g_object_class_install_property (gobject_class, PROP_LEARNING_RATE,
+      g_param_spec_double ("learning-rate", "Learning rate",
+          "How fast the background adapts, per frame: -1 automatic (1 / min(frames, history)), "
+          "0 frozen, 1 only the last frame; takes effect without a restart",
+          -1.0, 1.0, DEFAULT_PROP_LEARNING_RATE, flags));
+  /**
+   * GstBgSub:detect-shadows:
+   *
+   * Detects shadows (darker pixels of unchanged colour) and leaves them out of the foreground.
+   */
+  g_object_class_install_property (gobject_class, PROP_DETECT_SHADOWS,
+      g_param_spec_boolean ("detect-shadows", "Detect shadows",
+          "Detect cast shadows and keep them out of the foreground (restarts the model)",
+          DEFAULT_PROP_DETECT_SHADOWS, flags));
+  /**
+   * GstBgSub:scale:
+   *
+   * Processes a reduced copy of each frame, for speed; the meta's mask covers the whole frame
+   * and its blobs are in full-frame pixels.
+   */
+  g_object_class_install_property (gobject_class, PROP_SCALE,
+      g_param_spec_double ("scale", "Scale",
+          "Process frames at this fraction of their size, for speed (0.5 = a quarter of the "
+          "pixels); the mask meta still covers the full frame; restarts the model",
+          0.05, 1.0, DEFAULT_PROP_SCALE, flags));
+  /**
+   * GstBgSub:morph-size:
+   *
+   * Size of the morphological opening and closing that remove speckle and fill holes.
+   */
+  g_object_class_install_property (gobject_class, PROP_MORPH_SIZE,
+      g_param_spec_int ("morph-size", "Morphology size",
+          "Side in processed pixels of the elliptic element for opening then closing the mask "
+          "(removes speckle, fills small holes); 0 disables the clean-up",
+          0, 31, DEFAULT_PROP_MORPH_SIZE, flags));
+  /**
+   * GstBgSub:min-blob-area:
+   *
+   * Foreground regions smaller than this are dropped from the mask and the blob list.
+   */
+  g_object_class_install_property (gobject_class, PROP_MIN_BLOB_AREA,
+      g_param_spec_int ("min-blob-area", "Minimum blob area",
+          "Foreground regions of fewer full-frame pixels than this are removed from the mask and "
+          "not listed as blobs",
+          0, G_MAXINT, DEFAULT_PROP_MIN_BLOB_AREA, flags));
+  /**
+   * GstBgSub:show-mask:
+   *
+   * Replaces the picture with the mask, for debugging and demos.
+   */
+  g_object_class_install_property (gobject_class, PROP_SHOW_MASK,
+      g_param_spec_boolean ("show-mask", "Show mask",
+          "Replace the output picture with the mask: foreground white, shadows grey, background "
+          "black (the meta is attached either way)",
+          DEFAULT_PROP_SHOW_MASK, flags));
+
+  gst_element_class_set_static_metadata (element_class, "Background subtraction",
+      "Filter/Analyzer/Video",
+      "Finds the moving foreground by statistical background subtraction, shadows suppressed, "
+      "and attaches it as a mask meta",
+      "gst-locomotion developers");
+  gst_element_class_add_static_pad_template (element_class, &sink_template);
+  gst_element_class_add_static_pad_template (element_class, &src_template);
+
+  trans_class->stop = GST_DEBUG_FUNCPTR (gst_bg_sub_stop);
+  trans_class->sink_event = GST_DEBUG_FUNCPTR (gst_bg_sub_sink_event);
+  /* Always in place, never passthrough: the meta is added to the buffer. */
+  trans_class->passthrough_on_same_caps = FALSE;
+  filter_class->set_info = GST_DEBUG_FUNCPTR (gst_bg_sub_set_info);
+  filter_class->transform_frame_ip = GST_DEBUG_FUNCPTR (gst_bg_sub_transform_frame_ip);
+
+  gst_type_mark_as_plugin_api (GST_TYPE_BG_SUB_METHOD, (GstPluginAPIFlags)0);
+  GST_DEBUG_CATEGORY_INIT (gst_bg_sub_debug, "bgsub", 0, "Background subtraction");
+}
+
+static void
+gst_bg_sub_init (GstBgSub *self)
+{
+  self->priv = new GstBgSubPrivate ();
+}
+
+static void
+gst_bg_sub_finalize (GObject *object)
+{
+  GstBgSub *self = GST_BG_SUB (object);
+  if (self->priv->mask_pool) {
+    gst_buffer_pool_set_active (self->priv->mask_pool, FALSE);
+    gst_object_unref (self->priv->mask_pool);
+  }
+  delete self->priv;
+  self->priv = nullptr;
+  G_OBJECT_CLASS (parent_class)->finalize (object);
+}
+
+static void
+gst_bg_sub_set_property (GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec)
+{
+  GstBgSub *self = GST_BG_SUB (object);
+  GstBgSubPrivate *p = self->priv;
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_METHOD:
+      p->method = (GstBgSubMethod)g_value_get_enum (value);
+      p->model_dirty = true;
+      break;
+    case PROP_HISTORY:
+      p->history = g_value_get_int (value);
+      p->model_dirty = true;
+      break;
+    case PROP_VAR_THRESHOLD:
+      p->var_threshold = g_value_get_double (value);
+      p->model_dirty = true;
+      break;
+    case PROP_LEARNING_RATE:
+      /* The automatic rate is any negative value. */
+      p->learning_rate = g_value_get_double (value);
+      p->tuning_dirty = true;
+      break;
+    case PROP_DETECT_SHADOWS:
+      p->detect_shadows = g_value_get_boolean (value);
+      p->model_dirty = true;
+      break;
+    case PROP_SCALE:
+      p->scale = g_value_get_double (value);
+      p->model_dirty = true;
+      break;
+    case PROP_MORPH_SIZE:
+      p->morph_size = g_value_get_int (value);
+      p->tuning_dirty = true;
+      break;
+    case PROP_MIN_BLOB_AREA:
+      p->min_blob_area = g_value_get_int (value);
+      p->tuning_dirty = true;
+      break;
+    case PROP_SHOW_MASK:
+      p->show_mask = g_value_get_boolean (value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_bg_sub_get_property (GObject *object, guint prop_id, GValue *value, GParamSpec *pspec)
+{
+  GstBgSub *self = GST_BG_SUB (object);
+  GstBgSubPrivate *p = self->priv;
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_METHOD:
+      g_value_set_enum (value, p->method);
+      break;
+    case PROP_HISTORY:
+      g_value_set_int (value, p->history);
+      break;
+    case PROP_VAR_THRESHOLD:
+      g_value_set_double (value, p->var_threshold);
+      break;
+    case PROP_LEARNING_RATE:
+      g_value_set_double (value, p->learning_rate);
+      break;
+    case PROP_DETECT_SHADOWS:
+      g_value_set_boolean (value, p->detect_shadows);
+      break;
+    case PROP_SCALE:
+      g_value_set_double (value, p->scale);
+      break;
+    case PROP_MORPH_SIZE:
+      g_value_set_int (value, p->morph_size);
+      break;
+    case PROP_MIN_BLOB_AREA:
+      g_value_set_int (value, p->min_blob_area);
+      break;
+    case PROP_SHOW_MASK:
+      g_value_set_boolean (value, p->show_mask);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_bg_sub_release_pool (GstBgSubPrivate *p)
+{
+  if (!p->mask_pool)
+    return;
+  gst_buffer_pool_set_active (p->mask_pool, FALSE);
+  gst_clear_object (&p->mask_pool);
+}
+
+static gboolean
+gst_bg_sub_stop (GstBaseTransform *trans)
+{
+  GstBgSub *self = GST_BG_SUB (trans);
+  self->priv->model.reset ();
+  gst_bg_sub_release_pool (self->priv);
+  return TRUE;
+}
+
+static gboolean
+gst_bg_sub_sink_event (GstBaseTransform *trans, GstEvent *event)
+{
+  GstBgSub *self = GST_BG_SUB (trans);
+  /* After a flushing seek the scene may be anywhere: learn it again. */
+  if (GST_EVENT_TYPE (event) == GST_EVENT_FLUSH_STOP) {
+    GST_OBJECT_LOCK (self);
+    self->priv->model_dirty = true;
+    GST_OBJECT_UNLOCK (self);
+  }
+  return GST_BASE_TRANSFORM_CLASS (parent_class)->sink_event (trans, event);
+}
+
+static gboolean
+gst_bg_sub_set_info (GstVideoFilter *filter, GstCaps *incaps, GstVideoInfo *in_info,
+    GstCaps *outcaps, GstVideoInfo *out_info)
+{
+  GstBgSub *self = GST_BG_SUB (filter);
+  (void)incaps;
+  (void)outcaps;
+  (void)out_info;
+  GST_DEBUG_OBJECT (self, "new format %s %dx%d: the background model restarts",
+      GST_VIDEO_INFO_NAME (in_info), GST_VIDEO_INFO_WIDTH (in_info),
+      GST_VIDEO_INFO_HEIGHT (in_info));
+  GST_OBJECT_LOCK (self);
+  self->priv->model_dirty = true;
+  GST_OBJECT_UNLOCK (self);
+  return TRUE;
+}
+
+/* min-blob-area is in full-frame pixels; the model counts processed pixels. */
+static int
+gst_bg_sub_min_area (const GstBgSubPrivate *p)
+{
+  return (int)std::lround (p->min_blob_area * p->scale * p->scale);
+}
+
+/* (Re)builds the model and the pool of mask buffers for the current frame size. Called from the
+ * streaming thread with the object lock held. */
+static void
+gst_bg_sub_rebuild (GstBgSub *self, const GstVideoInfo *info)
+{
+  GstBgSubPrivate *p = self->priv;
+  const int w = GST_VIDEO_INFO_WIDTH (info), h = GST_VIDEO_INFO_HEIGHT (info);
+
+  locomotion::BackgroundParams params;
+  params.method = p->method == GST_BG_SUB_METHOD_KNN ? locomotion::BackgroundMethod::Knn
+                                                     : locomotion::BackgroundMethod::Mog2;
+  params.history = p->history;
+  params.var_threshold = p->var_threshold;
+  params.learning_rate = p->learning_rate < 0 ? -1.0 : p->learning_rate;
+  params.detect_shadows = p->detect_shadows;
+  params.morph_size = p->morph_size;
+  params.min_blob_area = gst_bg_sub_min_area (p);
+  p->model = std::make_unique<locomotion::BackgroundSubtractor> (params);
+  p->work_size = cv::Size (
+      std::max (1, (int)std::lround (w * p->scale)), std::max (1, (int)std::lround (h * p->scale)));
+  p->model_dirty = false;
+  p->tuning_dirty = false;
+
+  gst_bg_sub_release_pool (p);
+  /* Masks go downstream inside metas and come back here when the last one is freed. */
+  p->mask_stride = GST_ROUND_UP_4 (p->work_size.width);
+  p->mask_pool = gst_buffer_pool_new ();
+  GstStructure *config = gst_buffer_pool_get_config (p->mask_pool);
+  gst_buffer_pool_config_set_params (config, NULL, p->mask_stride * p->work_size.height, 4, 0);
+  if (!gst_buffer_pool_set_config (p->mask_pool, config) ||
+      !gst_buffer_pool_set_active (p->mask_pool, TRUE))
+    throw std::runtime_error ("could not set up the pool of mask buffers");
+  GST_INFO_OBJECT (
+      self, "processing %dx%d frames at %dx%d", w, h, p->work_size.width, p->work_size.height);
+}
+
+static GstFlowReturn
+gst_bg_sub_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame)
+{
+  GstBgSub *self = GST_BG_SUB (filter);
+  GstBgSubPrivate *p = self->priv;
+  GstBuffer *mask_buf = NULL;
+
+  try {
+    GST_OBJECT_LOCK (self);
+    if (p->model_dirty || !p->model)
+      gst_bg_sub_rebuild (self, &frame->info);
+    if (p->tuning_dirty) {
+      p->model->set_learning_rate (p->learning_rate);
+      p->model->set_cleanup (p->morph_size, gst_bg_sub_min_area (p));
+      p->tuning_dirty = false;
+    }
+    const bool show_mask = p->show_mask;
+    GST_OBJECT_UNLOCK (self);
+
+    if (gst_buffer_pool_acquire_buffer (p->mask_pool, &mask_buf, NULL) != GST_FLOW_OK)
+      return GST_FLOW_FLUSHING;
+
+    const cv::Mat &image = p->converter.to_bgr (frame, p->work_size);
+    GstMapInfo map;
+    if (!gst_buffer_map (mask_buf, &map, GST_MAP_WRITE))
+      throw std::runtime_error ("could not map a mask buffer");
+    /* The core writes straight into the pooled buffer. */
+    cv::Mat mask (p->work_size, CV_8UC1, map.data, p->mask_stride);
+    p->model->apply (image, mask, p->blobs, show_mask);
+    CV_Assert (mask.data == map.data);
+    if (show_mask)
+      loco_frame_fill_gray (frame, mask, p->show_scratch);
+    gst_buffer_unmap (mask_buf, &map);
+
+    const int fw = GST_VIDEO_FRAME_WIDTH (frame), fh = GST_VIDEO_FRAME_HEIGHT (frame);
+    const double sx = (double)fw / p->work_size.width, sy = (double)fh / p->work_size.height;
+    p->meta_blobs.clear ();
+    for (const auto &b : p->blobs) {
+      GstLocoBlob mb;
+      mb.x = (gint)std::floor (b.box.x * sx);
+      mb.y = (gint)std::floor (b.box.y * sy);
+      mb.width = (gint)std::ceil (b.box.width * sx);
+      mb.height = (gint)std::ceil (b.box.height * sy);
+      mb.area = (guint)std::lround (b.area * sx * sy);
+      mb.cx = (gfloat)((b.centroid.x + 0.5) * sx - 0.5);
+      mb.cy = (gfloat)((b.centroid.y + 0.5) * sy - 0.5);
+      p->meta_blobs.push_back (mb);
+    }
+    GstLocoMaskMeta *meta = gst_buffer_add_loco_mask_meta (
+        frame->buffer, mask_buf, p->work_size.width, p->work_size.height, p->mask_stride, fw, fh);
+    gst_loco_mask_meta_set_blobs (meta, p->meta_blobs.data (), p->meta_blobs.size ());
+    gst_buffer_unref (mask_buf);
+    GST_LOG_OBJECT (self, "%zu blobs", p->meta_blobs.size ());
+  } catch (const std::exception &e) {
+    if (mask_buf)
+      gst_buffer_unref (mask_buf);
+    GST_ELEMENT_ERROR (
+        self, LIBRARY, FAILED, ("Background subtraction failed."), ("%s", e.what ()));
+    return GST_FLOW_ERROR;
+  }
+  return GST_FLOW_OK;
+}

@@ -1,0 +1,266 @@
+// bgsub in GstHarness: masks against known foreground, in every accepted format and stride.
+#include "loco_test_utils.hpp"
+
+#include <gst/check/gstharness.h>
+#include <gst/locomotion/locomotion.h>
+#include <gtest/gtest.h>
+#include <opencv2/imgproc.hpp>
+
+#include <string>
+
+using namespace loco_test;
+
+namespace
+{
+
+struct Harness {
+  GstHarness *h;
+  explicit Harness(const std::string &launch) : h(gst_harness_new_parse(launch.c_str())) {}
+  ~Harness() { gst_harness_teardown(h); }
+};
+
+// Pushes the moving-square scene (BGR frames of `size`) through h; returns the last output
+// buffer (caller unrefs) and the last square.
+GstBuffer *run_square_scene(GstHarness *h, cv::Size size, int frames, cv::Rect &square,
+                            const char *in_format = "BGR")
+{
+  gst_harness_set_src_caps_str(h, caps_string(in_format, size.width, size.height).c_str());
+  GstVideoInfo info;
+  GstCaps *caps = gst_caps_from_string(caps_string(in_format, size.width, size.height).c_str());
+  gst_video_info_from_caps(&info, caps);
+  gst_caps_unref(caps);
+  const cv::Mat bg = make_background(size);
+  GstBuffer *out = nullptr;
+  for (int i = 0; i < frames; ++i) {
+    if (out)
+      gst_buffer_unref(out);
+    out = gst_harness_push_and_pull(
+        h, buffer_from_bgr(moving_square_frame(bg, i, 40, square), info, i));
+    if (!out)
+      return nullptr;
+  }
+  return out;
+}
+
+} // namespace
+
+class BgSubFormats : public ::testing::TestWithParam<const char *>
+{
+};
+
+// Every format bgsub lists, at a width that is not a multiple of 4 (rows are padded).
+TEST_P(BgSubFormats, MovingSquareIsFoundWithPaddedStrides)
+{
+  const std::string format = GetParam();
+  Harness t("videoconvert ! video/x-raw,format=" + format + " ! bgsub");
+  cv::Rect square;
+  GstBuffer *out = run_square_scene(t.h, {157, 118}, 80, square);
+  ASSERT_NE(out, nullptr);
+  GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta(out);
+  ASSERT_NE(meta, nullptr);
+  EXPECT_EQ(meta->frame_width, 157u);
+  EXPECT_EQ(meta->frame_height, 118u);
+  EXPECT_GE(iou(mask_at_frame_size(meta), square), 0.8) << format;
+  ASSERT_EQ(meta->n_blobs, 1u) << format;
+  EXPECT_NEAR(meta->blobs[0].x, square.x, 2);
+  EXPECT_NEAR(meta->blobs[0].y, square.y, 2);
+  EXPECT_NEAR(meta->blobs[0].width, square.width, 3);
+  EXPECT_NEAR(meta->blobs[0].cx, square.x + square.width / 2.0 - 0.5, 1.5);
+  gst_buffer_unref(out);
+}
+
+INSTANTIATE_TEST_SUITE_P(AllFormats, BgSubFormats,
+                         ::testing::Values("I420", "YV12", "NV12", "GRAY8", "BGR", "RGB", "BGRx",
+                                           "BGRA", "RGBx", "RGBA"));
+
+TEST(BgSub, FramePassesUnchanged)
+{
+  Harness t("bgsub");
+  const cv::Size size(96, 64);
+  gst_harness_set_src_caps_str(t.h, caps_string("BGRx", size.width, size.height).c_str());
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGRx, size.width, size.height);
+  const cv::Mat bg = make_background(size);
+  GstBuffer *in = buffer_from_bgr(bg, info, 0);
+  GstBuffer *copy = gst_buffer_copy_deep(in);
+  GstBuffer *out = gst_harness_push_and_pull(t.h, in);
+  ASSERT_NE(out, nullptr);
+  GstMapInfo a, b;
+  gst_buffer_map(out, &a, GST_MAP_READ);
+  gst_buffer_map(copy, &b, GST_MAP_READ);
+  ASSERT_EQ(a.size, b.size);
+  EXPECT_EQ(memcmp(a.data, b.data, a.size), 0);
+  gst_buffer_unmap(out, &a);
+  gst_buffer_unmap(copy, &b);
+  EXPECT_NE(gst_buffer_get_loco_mask_meta(out), nullptr);
+  gst_buffer_unref(out);
+  gst_buffer_unref(copy);
+}
+
+TEST(BgSub, ShadowIsNotForeground)
+{
+  for (bool detect : {true, false}) {
+    Harness t(std::string("bgsub detect-shadows=") + (detect ? "true" : "false"));
+    const cv::Size size(160, 120);
+    gst_harness_set_src_caps_str(t.h, caps_string("BGR", size.width, size.height).c_str());
+    GstVideoInfo info;
+    gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, size.width, size.height);
+    const cv::Mat bg = make_background(size);
+    GstBuffer *out = nullptr;
+    cv::Rect shadow;
+    for (int i = 0; i < 60; ++i) {
+      cv::Mat frame = frame_with_square(bg, {}, 500u + unsigned(i));
+      if (i >= 40) {
+        // A moving cast shadow: the background darkened by one factor on every channel.
+        shadow = cv::Rect(20 + 4 * (i - 40), 30, 40, 40);
+        cv::Mat roi = frame(shadow);
+        roi.convertTo(roi, -1, 0.65, 0);
+      }
+      if (out)
+        gst_buffer_unref(out);
+      out = gst_harness_push_and_pull(t.h, buffer_from_bgr(frame, info, i));
+      ASSERT_NE(out, nullptr);
+    }
+    GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta(out);
+    ASSERT_NE(meta, nullptr);
+    const cv::Mat mask = mask_at_frame_size(meta);
+    const double fg =
+        cv::countNonZero(mask(shadow) == GST_LOCO_MASK_FOREGROUND) / double(shadow.area());
+    if (detect) {
+      EXPECT_LT(fg, 0.05);
+      EXPECT_EQ(meta->n_blobs, 0u);
+    } else {
+      EXPECT_GT(fg, 0.8);
+    }
+    gst_buffer_unref(out);
+  }
+}
+
+TEST(BgSub, HalfScaleGivesTheSameAnswer)
+{
+  cv::Rect square;
+  Harness full("bgsub");
+  GstBuffer *a = run_square_scene(full.h, {320, 240}, 80, square);
+  Harness half("bgsub scale=0.5");
+  GstBuffer *b = run_square_scene(half.h, {320, 240}, 80, square);
+  ASSERT_TRUE(a && b);
+  GstLocoMaskMeta *ma = gst_buffer_get_loco_mask_meta(a), *mb = gst_buffer_get_loco_mask_meta(b);
+  ASSERT_TRUE(ma && mb);
+  EXPECT_EQ(mb->mask_width, 160u);
+  EXPECT_EQ(mb->frame_width, 320u);
+  EXPECT_EQ(mb->frame_height, 240u);
+  const cv::Mat mask_a = mask_at_frame_size(ma), mask_b = mask_at_frame_size(mb);
+  EXPECT_GE(iou(mask_b, square), 0.75);
+  const double inter = cv::countNonZero((mask_a == 255) & (mask_b == 255));
+  const double uni = cv::countNonZero((mask_a == 255) | (mask_b == 255));
+  EXPECT_GE(inter / uni, 0.8);
+  ASSERT_EQ(mb->n_blobs, 1u);
+  ASSERT_EQ(ma->n_blobs, 1u);
+  EXPECT_NEAR(mb->blobs[0].x, ma->blobs[0].x, 3);
+  EXPECT_NEAR(mb->blobs[0].width, ma->blobs[0].width, 4);
+  EXPECT_NEAR(mb->blobs[0].cx, ma->blobs[0].cx, 1.5);
+  EXPECT_NEAR(double(mb->blobs[0].area), double(ma->blobs[0].area), ma->blobs[0].area * 0.25);
+  gst_buffer_unref(a);
+  gst_buffer_unref(b);
+}
+
+TEST(BgSub, ResolutionChangeMidStream)
+{
+  Harness t("bgsub");
+  cv::Rect square;
+  GstBuffer *a = run_square_scene(t.h, {160, 120}, 50, square);
+  ASSERT_NE(a, nullptr);
+  gst_buffer_unref(a);
+  // New caps: the model restarts at the new size and finds the square again.
+  GstBuffer *b = run_square_scene(t.h, {200, 150}, 80, square);
+  ASSERT_NE(b, nullptr);
+  GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta(b);
+  ASSERT_NE(meta, nullptr);
+  EXPECT_EQ(meta->frame_width, 200u);
+  EXPECT_EQ(meta->mask_width, 200u);
+  EXPECT_EQ(meta->mask_height, 150u);
+  EXPECT_GE(iou(mask_at_frame_size(meta), square), 0.8);
+  gst_buffer_unref(b);
+}
+
+TEST(BgSub, ShowMaskPaintsTheMask)
+{
+  Harness t("bgsub show-mask=true");
+  cv::Rect square;
+  GstBuffer *out = run_square_scene(t.h, {160, 120}, 80, square, "BGRx");
+  ASSERT_NE(out, nullptr);
+  GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta(out);
+  ASSERT_NE(meta, nullptr);
+  const cv::Mat mask = mask_at_frame_size(meta);
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGRx, 160, 120);
+  GstVideoFrame frame;
+  ASSERT_TRUE(gst_video_frame_map(&frame, &info, out, GST_MAP_READ));
+  cv::Mat pic(120, 160, CV_8UC4, GST_VIDEO_FRAME_PLANE_DATA(&frame, 0),
+              GST_VIDEO_FRAME_PLANE_STRIDE(&frame, 0));
+  cv::Mat gray;
+  cv::cvtColor(pic, gray, cv::COLOR_BGRA2GRAY);
+  EXPECT_EQ(cv::countNonZero(gray != mask), 0);
+  EXPECT_GE(iou(gray, square), 0.8);
+  gst_video_frame_unmap(&frame);
+  gst_buffer_unref(out);
+}
+
+TEST(BgSub, KnnMethodFindsTheSquare)
+{
+  Harness t("bgsub method=knn var-threshold=400");
+  cv::Rect square;
+  GstBuffer *out = run_square_scene(t.h, {160, 120}, 80, square);
+  ASSERT_NE(out, nullptr);
+  GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta(out);
+  ASSERT_NE(meta, nullptr);
+  EXPECT_GE(iou(mask_at_frame_size(meta), square), 0.8);
+  gst_buffer_unref(out);
+}
+
+TEST(BgSub, MinBlobAreaDropsSmallRegions)
+{
+  // The 24×24 square (576 px) is below a 1000 px minimum: no blob, empty mask.
+  Harness t("bgsub min-blob-area=1000");
+  cv::Rect square;
+  GstBuffer *out = run_square_scene(t.h, {160, 120}, 80, square);
+  ASSERT_NE(out, nullptr);
+  GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta(out);
+  ASSERT_NE(meta, nullptr);
+  EXPECT_EQ(meta->n_blobs, 0u);
+  EXPECT_EQ(cv::countNonZero(mask_at_frame_size(meta) == 255), 0);
+  gst_buffer_unref(out);
+}
+
+TEST(BgSub, PropertiesRoundTrip)
+{
+  GstElement *e = gst_element_factory_make("bgsub", nullptr);
+  ASSERT_NE(e, nullptr);
+  g_object_set(e, "history", 200, "var-threshold", 25.0, "learning-rate", 0.01, "scale", 0.5,
+               "detect-shadows", FALSE, "morph-size", 5, "min-blob-area", 42, "show-mask", TRUE,
+               "method", 1, nullptr);
+  gint history, morph, area, method;
+  gdouble var, rate, scale;
+  gboolean shadows, show;
+  g_object_get(e, "history", &history, "var-threshold", &var, "learning-rate", &rate, "scale",
+               &scale, "detect-shadows", &shadows, "morph-size", &morph, "min-blob-area", &area,
+               "show-mask", &show, "method", &method, nullptr);
+  EXPECT_EQ(history, 200);
+  EXPECT_DOUBLE_EQ(var, 25.0);
+  EXPECT_DOUBLE_EQ(rate, 0.01);
+  EXPECT_DOUBLE_EQ(scale, 0.5);
+  EXPECT_FALSE(shadows);
+  EXPECT_EQ(morph, 5);
+  EXPECT_EQ(area, 42);
+  EXPECT_TRUE(show);
+  EXPECT_EQ(method, 1);
+  gst_object_unref(e);
+}
+
+TEST(BgSub, UnsupportedFormatIsRefusedAtNegotiation)
+{
+  Harness t("bgsub");
+  gst_harness_set_src_caps_str(t.h, "video/x-raw,format=UYVY,width=64,height=48,framerate=10/1");
+  GstBuffer *buf = gst_buffer_new_allocate(nullptr, 64 * 48 * 2, nullptr);
+  EXPECT_EQ(gst_harness_push(t.h, buf), GST_FLOW_NOT_NEGOTIATED);
+}
