@@ -13,3 +13,8 @@ gstlocomotion_plugin = shared_module('gstlocomotion', plugin_sources,
   gnu_symbol_visibility : 'hidden',
   install : true,
   install_dir : plugins_install_dir)
+
+# `meson devenv -C build gst-inspect-1.0 locomotion` finds the plugin in the build tree.
+plugin_devenv = environment()
+plugin_devenv.prepend('GST_PLUGIN_PATH', meson.current_build_dir())
+meson.add_devenv(plugin_devenv)
