@@ -2,6 +2,11 @@
 # One line per module; keep the list sorted.
 core_sources = files(
   'background.cpp',
+  'camera.cpp',
+  'hfsm.cpp',
+  'speed_prior.cpp',
+  'states.cpp',
+  'tsai.cpp',
 )
 
 core_deps = [opencv_dep, eigen_dep, json_dep]

@@ -12,6 +12,11 @@ test_env.set('GST_DEBUG', '*:2')
 # Core unit tests: one executable per module; keep the list sorted.
 core_tests = [
   'background',
+  'camera',
+  'hfsm',
+  'speed_prior',
+  'states',
+  'tsai',
 ]
 
 foreach t : core_tests
