@@ -2,6 +2,7 @@
 plugin_sources = files(
   'gstbgsub.cpp',
   'gstlocoframe.cpp',
+  'gstmotionflow.cpp',
   'plugin.cpp',
 )
 

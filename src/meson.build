@@ -3,6 +3,7 @@
 core_sources = files(
   'background.cpp',
   'camera.cpp',
+  'flow.cpp',
   'hfsm.cpp',
   'speed_prior.cpp',
   'states.cpp',

@@ -13,6 +13,7 @@ test_env.set('GST_DEBUG', '*:2')
 core_tests = [
   'background',
   'camera',
+  'flow',
   'hfsm',
   'speed_prior',
   'states',

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <string>
 
 using namespace locomotion;
@@ -11,10 +12,13 @@ using namespace locomotion;
 namespace
 {
 
+// ../shared beside the checkout, or "" where it is absent (e.g. a user's own checkout).
 std::string shared_dir()
 {
   const char *dir = std::getenv("LOCOMOTION_SHARED_DIR");
-  return dir ? dir : "";
+  if (!dir || !std::filesystem::exists(std::string(dir) + "/pets09/View_001.xml"))
+    return "";
+  return dir;
 }
 
 std::string source_dir()
@@ -59,7 +63,7 @@ Eigen::Vector3d tsai_centre_mm(const TsaiCamera &t)
 TEST(Tsai, ReadsPetsCalibrationXml)
 {
   if (shared_dir().empty())
-    GTEST_SKIP() << "LOCOMOTION_SHARED_DIR is not set (run through meson test)";
+    GTEST_SKIP() << "../shared/pets09/View_001.xml is not there (LOCOMOTION_SHARED_DIR)";
   const TsaiCamera t = read_tsai_xml(shared_dir() + "/pets09/View_001.xml");
   const TsaiCamera expected = pets_view1();
   EXPECT_EQ(t.width, 768);

@@ -1,0 +1,518 @@
+/* gst-locomotion: optical flow of each tracked person
+ * Copyright (C) 2026 gst-locomotion developers
+ *
+ * This library is free software; you can redistribute it and/or modify it under the terms of the
+ * GNU Library General Public License as published by the Free Software Foundation; either
+ * version 2 of the License, or (at your option) any later version.
+ */
+
+/**
+ * SECTION:element-motionflow
+ * @title: motionflow
+ *
+ * Optical flow between the previous and the current frame, only inside each tracked person's
+ * box and only on foreground pixels (the paper's "only for the foreground objects"): block
+ * matching as in the paper by default, or OpenCV's DIS optical flow. Each frame passes on with a
+ * #GstLocoFlowMeta: per track, a grid of flow vectors (pixels per frame, backward differencing:
+ * where each sample came from in the previous frame) and which of them were measured.
+ *
+ * Needs the #GstLocoTrackMeta of `humantrack` upstream (and uses the #GstLocoMaskMeta of
+ * `bgsub` to keep to the foreground); without tracks it warns once and passes frames on.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! decodebin ! \
+ *     videoconvert ! bgsub ! humantrack camera=examples/cameras/pets09-view001.yml framerate=7/1 !
+ * \ motionflow show-flow=true ! videoconvert ! autovideosink
+ * ]| draws each person's flow as arrows.
+ */
+
+#ifdef HAVE_CONFIG_H
+#include "config.h"
+#endif
+
+#include "gstmotionflow.h"
+#include "gstlocoframe.h"
+
+#include <gst/locomotion/locomotion.h>
+#include <locomotion/flow.hpp>
+
+#include <opencv2/imgproc.hpp>
+
+#include <cstring>
+#include <memory>
+#include <vector>
+
+GST_DEBUG_CATEGORY_STATIC (gst_motion_flow_debug);
+#define GST_CAT_DEFAULT gst_motion_flow_debug
+
+enum {
+  PROP_0,
+  PROP_METHOD,
+  PROP_BLOCK_SIZE,
+  PROP_SEARCH_RANGE,
+  PROP_STEP,
+  PROP_MIN_CONTRAST,
+  PROP_SHOW_FLOW,
+};
+
+typedef enum {
+  GST_MOTION_FLOW_METHOD_BLOCK_MATCHING,
+  GST_MOTION_FLOW_METHOD_DIS,
+} GstMotionFlowMethod;
+
+#define DEFAULT_PROP_METHOD GST_MOTION_FLOW_METHOD_BLOCK_MATCHING
+#define DEFAULT_PROP_BLOCK_SIZE 7
+#define DEFAULT_PROP_SEARCH_RANGE 7
+#define DEFAULT_PROP_STEP 2
+#define DEFAULT_PROP_MIN_CONTRAST 3.0
+#define DEFAULT_PROP_SHOW_FLOW FALSE
+
+struct GstMotionFlowPrivate {
+  /* Properties (under the object lock). */
+  GstMotionFlowMethod method = DEFAULT_PROP_METHOD;
+  int block_size = DEFAULT_PROP_BLOCK_SIZE;
+  int search_range = DEFAULT_PROP_SEARCH_RANGE;
+  int step = DEFAULT_PROP_STEP;
+  double min_contrast = DEFAULT_PROP_MIN_CONTRAST;
+  bool show_flow = DEFAULT_PROP_SHOW_FLOW;
+  bool estimator_dirty = true;
+
+  /* Streaming state. */
+  std::unique_ptr<locomotion::FlowEstimator> estimator;
+  LocoFrameConverter converter;
+  cv::Mat prev;
+  bool have_prev = false;
+  bool warned_no_tracks = false;
+  bool warned_no_mask = false;
+  std::vector<locomotion::FlowField> fields;
+  std::vector<GstLocoFlowField> meta_fields;
+  GstBufferPool *pool = nullptr;
+  gsize pool_size = 0;
+};
+
+struct _GstMotionFlow {
+  GstVideoFilter parent;
+  GstMotionFlowPrivate *priv;
+};
+
+#define gst_motion_flow_parent_class parent_class
+G_DEFINE_TYPE (GstMotionFlow, gst_motion_flow, GST_TYPE_VIDEO_FILTER);
+GST_ELEMENT_REGISTER_DEFINE (motionflow, "motionflow", GST_RANK_NONE, GST_TYPE_MOTION_FLOW);
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE ("sink", GST_PAD_SINK,
+    GST_PAD_ALWAYS, GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (LOCO_VIDEO_FORMATS)));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE (
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS (GST_VIDEO_CAPS_MAKE (LOCO_VIDEO_FORMATS)));
+
+GType
+gst_motion_flow_method_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    { GST_MOTION_FLOW_METHOD_BLOCK_MATCHING,
+        "Block matching: SAD over square blocks, exhaustive search, sub-pixel step (the paper's)",
+        "block-matching" },
+    { GST_MOTION_FLOW_METHOD_DIS, "OpenCV dense inverse search, coarse to fine (larger motion)",
+        "dis" },
+    { 0, NULL, NULL },
+  };
+  if (g_once_init_enter (&type))
+    g_once_init_leave (&type, g_enum_register_static ("GstMotionFlowMethod", values));
+  return type;
+}
+
+static void gst_motion_flow_set_property (
+    GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec);
+static void gst_motion_flow_get_property (
+    GObject *object, guint prop_id, GValue *value, GParamSpec *pspec);
+static void gst_motion_flow_finalize (GObject *object);
+static gboolean gst_motion_flow_stop (GstBaseTransform *trans);
+static gboolean gst_motion_flow_sink_event (GstBaseTransform *trans, GstEvent *event);
+static gboolean gst_motion_flow_set_info (GstVideoFilter *filter, GstCaps *incaps,
+    GstVideoInfo *in_info, GstCaps *outcaps, GstVideoInfo *out_info);
+static GstFlowReturn gst_motion_flow_transform_frame_ip (
+    GstVideoFilter *filter, GstVideoFrame *frame);
+
+static void
+gst_motion_flow_class_init (GstMotionFlowClass *klass)
+{
+  GObjectClass *gobject_class = G_OBJECT_CLASS (klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
+  GstBaseTransformClass *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
+  GstVideoFilterClass *filter_class = GST_VIDEO_FILTER_CLASS (klass);
+  const GParamFlags flags =
+      (GParamFlags)(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS | GST_PARAM_MUTABLE_PLAYING);
+
+  gobject_class->set_property = gst_motion_flow_set_property;
+  gobject_class->get_property = gst_motion_flow_get_property;
+  gobject_class->finalize = gst_motion_flow_finalize;
+
+  /**
+   * GstMotionFlow:method:
+   *
+   * How flow is measured.
+   */
+  g_object_class_install_property (gobject_class, PROP_METHOD,
+      g_param_spec_enum ("method", "Method",
+          "Flow method: block-matching (the paper's) or dis (OpenCV dense inverse search, for "
+          "larger motion)",
+          GST_TYPE_MOTION_FLOW_METHOD, DEFAULT_PROP_METHOD, flags));
+  /**
+   * GstMotionFlow:block-size:
+   *
+   * Side of the matched blocks.
+   */
+  g_object_class_install_property (gobject_class, PROP_BLOCK_SIZE,
+      g_param_spec_int ("block-size", "Block size",
+          "Side in pixels of the blocks matched (odd, 3 to 15)", 3, 15, DEFAULT_PROP_BLOCK_SIZE,
+          flags));
+  /**
+   * GstMotionFlow:search-range:
+   *
+   * Largest motion searched, per frame.
+   */
+  g_object_class_install_property (gobject_class, PROP_SEARCH_RANGE,
+      g_param_spec_int ("search-range", "Search range",
+          "Largest displacement in pixels searched in x and y between frames (block matching; "
+          "also the context DIS gets); raise it for fast motion or low frame rates",
+          1, 64, DEFAULT_PROP_SEARCH_RANGE, flags));
+  /**
+   * GstMotionFlow:step:
+   *
+   * Distance between flow samples.
+   */
+  g_object_class_install_property (gobject_class, PROP_STEP,
+      g_param_spec_int ("step", "Grid step",
+          "Pixels between flow samples in x and y (1 = every pixel)", 1, 32, DEFAULT_PROP_STEP,
+          flags));
+  /**
+   * GstMotionFlow:min-contrast:
+   *
+   * How distinct a match must be to count.
+   */
+  g_object_class_install_property (gobject_class, PROP_MIN_CONTRAST,
+      g_param_spec_double ("min-contrast", "Minimum contrast",
+          "A block match counts only if its cost is below the mean over the search window by "
+          "this many grey levels per pixel (untextured blocks are left unmeasured)",
+          0.0, 255.0, DEFAULT_PROP_MIN_CONTRAST, flags));
+  /**
+   * GstMotionFlow:show-flow:
+   *
+   * Draws the measured flow on the frame.
+   */
+  g_object_class_install_property (gobject_class, PROP_SHOW_FLOW,
+      g_param_spec_boolean ("show-flow", "Show flow",
+          "Draw the measured flow as arrows (four times their length) on the frame",
+          DEFAULT_PROP_SHOW_FLOW, flags));
+
+  gst_element_class_set_static_metadata (element_class, "Optical flow of tracked people",
+      "Filter/Analyzer/Video",
+      "Measures optical flow on the foreground of each tracked person and attaches it as a "
+      "flow meta",
+      "gst-locomotion developers");
+  gst_element_class_add_static_pad_template (element_class, &sink_template);
+  gst_element_class_add_static_pad_template (element_class, &src_template);
+
+  trans_class->stop = GST_DEBUG_FUNCPTR (gst_motion_flow_stop);
+  trans_class->sink_event = GST_DEBUG_FUNCPTR (gst_motion_flow_sink_event);
+  trans_class->passthrough_on_same_caps = FALSE;
+  filter_class->set_info = GST_DEBUG_FUNCPTR (gst_motion_flow_set_info);
+  filter_class->transform_frame_ip = GST_DEBUG_FUNCPTR (gst_motion_flow_transform_frame_ip);
+
+  gst_type_mark_as_plugin_api (GST_TYPE_MOTION_FLOW_METHOD, (GstPluginAPIFlags)0);
+  GST_DEBUG_CATEGORY_INIT (gst_motion_flow_debug, "motionflow", 0, "Optical flow of tracks");
+}
+
+static void
+gst_motion_flow_init (GstMotionFlow *self)
+{
+  self->priv = new GstMotionFlowPrivate ();
+}
+
+static void
+gst_motion_flow_release_pool (GstMotionFlowPrivate *p)
+{
+  if (!p->pool)
+    return;
+  gst_buffer_pool_set_active (p->pool, FALSE);
+  gst_clear_object (&p->pool);
+  p->pool_size = 0;
+}
+
+static void
+gst_motion_flow_finalize (GObject *object)
+{
+  GstMotionFlow *self = GST_MOTION_FLOW (object);
+  gst_motion_flow_release_pool (self->priv);
+  delete self->priv;
+  self->priv = nullptr;
+  G_OBJECT_CLASS (parent_class)->finalize (object);
+}
+
+static void
+gst_motion_flow_set_property (
+    GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec)
+{
+  GstMotionFlow *self = GST_MOTION_FLOW (object);
+  GstMotionFlowPrivate *p = self->priv;
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_METHOD:
+      p->method = (GstMotionFlowMethod)g_value_get_enum (value);
+      break;
+    case PROP_BLOCK_SIZE: {
+      /* Blocks are centred on their sample: an even size becomes the next odd one. */
+      p->block_size = g_value_get_int (value) | 1;
+      break;
+    }
+    case PROP_SEARCH_RANGE:
+      p->search_range = g_value_get_int (value);
+      break;
+    case PROP_STEP:
+      p->step = g_value_get_int (value);
+      break;
+    case PROP_MIN_CONTRAST:
+      p->min_contrast = g_value_get_double (value);
+      break;
+    case PROP_SHOW_FLOW:
+      p->show_flow = g_value_get_boolean (value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  if (prop_id != PROP_SHOW_FLOW)
+    p->estimator_dirty = true;
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_motion_flow_get_property (GObject *object, guint prop_id, GValue *value, GParamSpec *pspec)
+{
+  GstMotionFlow *self = GST_MOTION_FLOW (object);
+  GstMotionFlowPrivate *p = self->priv;
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_METHOD:
+      g_value_set_enum (value, p->method);
+      break;
+    case PROP_BLOCK_SIZE:
+      g_value_set_int (value, p->block_size);
+      break;
+    case PROP_SEARCH_RANGE:
+      g_value_set_int (value, p->search_range);
+      break;
+    case PROP_STEP:
+      g_value_set_int (value, p->step);
+      break;
+    case PROP_MIN_CONTRAST:
+      g_value_set_double (value, p->min_contrast);
+      break;
+    case PROP_SHOW_FLOW:
+      g_value_set_boolean (value, p->show_flow);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+static gboolean
+gst_motion_flow_stop (GstBaseTransform *trans)
+{
+  GstMotionFlowPrivate *p = GST_MOTION_FLOW (trans)->priv;
+  p->have_prev = false;
+  p->warned_no_tracks = p->warned_no_mask = false;
+  gst_motion_flow_release_pool (p);
+  return TRUE;
+}
+
+static gboolean
+gst_motion_flow_sink_event (GstBaseTransform *trans, GstEvent *event)
+{
+  /* After a flushing seek the previous frame is not the previous frame any more. */
+  if (GST_EVENT_TYPE (event) == GST_EVENT_FLUSH_STOP)
+    GST_MOTION_FLOW (trans)->priv->have_prev = false;
+  return GST_BASE_TRANSFORM_CLASS (parent_class)->sink_event (trans, event);
+}
+
+static gboolean
+gst_motion_flow_set_info (GstVideoFilter *filter, GstCaps *incaps, GstVideoInfo *in_info,
+    GstCaps *outcaps, GstVideoInfo *out_info)
+{
+  (void)incaps;
+  (void)outcaps;
+  (void)out_info;
+  (void)in_info;
+  GST_MOTION_FLOW (filter)->priv->have_prev = false;
+  return TRUE;
+}
+
+/* A buffer of at least size bytes for the flow data, from a pool that grows with the need. */
+static GstBuffer *
+gst_motion_flow_data_buffer (GstMotionFlowPrivate *p, gsize size)
+{
+  if (!p->pool || p->pool_size < size) {
+    gst_motion_flow_release_pool (p);
+    p->pool_size = MAX (size * 3 / 2, (gsize)4096);
+    p->pool = gst_buffer_pool_new ();
+    GstStructure *config = gst_buffer_pool_get_config (p->pool);
+    gst_buffer_pool_config_set_params (config, NULL, p->pool_size, 2, 0);
+    if (!gst_buffer_pool_set_config (p->pool, config) ||
+        !gst_buffer_pool_set_active (p->pool, TRUE))
+      throw std::runtime_error ("could not set up the pool of flow buffers");
+  }
+  GstBuffer *buf = NULL;
+  if (gst_buffer_pool_acquire_buffer (p->pool, &buf, NULL) != GST_FLOW_OK)
+    throw std::runtime_error ("could not get a flow buffer");
+  return buf;
+}
+
+static void
+gst_motion_flow_draw (GstVideoFrame *frame, const std::vector<locomotion::FlowField> &fields)
+{
+  const GstVideoFormat fmt = GST_VIDEO_FRAME_FORMAT (frame);
+  cv::Mat plane = loco_frame_plane (frame, 0);
+  const bool rgb_order =
+      fmt == GST_VIDEO_FORMAT_RGB || fmt == GST_VIDEO_FORMAT_RGBx || fmt == GST_VIDEO_FORMAT_RGBA;
+  /* Yellow on colour formats, white on luma. */
+  const cv::Scalar colour = plane.channels () == 1 ? cv::Scalar (255)
+                            : rgb_order            ? cv::Scalar (255, 230, 0, 255)
+                                                   : cv::Scalar (0, 230, 255, 255);
+  for (const auto &f : fields) {
+    /* About one arrow every 8 pixels. */
+    const int every = std::max (1, 8 / f.step);
+    for (int r = 0; r < f.rows; r += every)
+      for (int c = 0; c < f.cols; c += every) {
+        const size_t i = size_t (r) * f.cols + c;
+        if (!f.valid[i])
+          continue;
+        const cv::Point2f p (f.region.x + c * f.step, f.region.y + r * f.step);
+        cv::arrowedLine (plane, p - 4.0f * f.vectors[i], p, colour, 1, cv::LINE_AA, 0, 0.3);
+      }
+  }
+}
+
+static GstFlowReturn
+gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame)
+{
+  GstMotionFlow *self = GST_MOTION_FLOW (filter);
+  GstMotionFlowPrivate *p = self->priv;
+  GstBuffer *buffer = frame->buffer;
+
+  GstLocoTrackMeta *tracks = gst_buffer_get_loco_track_meta (buffer);
+  if (!tracks) {
+    if (!p->warned_no_tracks) {
+      GST_ELEMENT_WARNING (self, STREAM, FAILED, ("motionflow got frames without tracks."),
+          ("No GstLocoTrackMeta on the buffer: put humantrack (after bgsub) before motionflow. "
+           "Frames pass on without flow."));
+      p->warned_no_tracks = true;
+    }
+    p->have_prev = false;
+    return GST_FLOW_OK;
+  }
+  GstLocoMaskMeta *mask_meta = gst_buffer_get_loco_mask_meta (buffer);
+  if (!mask_meta && !p->warned_no_mask) {
+    GST_ELEMENT_WARNING (self, STREAM, FAILED, ("motionflow got frames without a foreground mask."),
+        ("No GstLocoMaskMeta on the buffer: put bgsub upstream to keep flow to the foreground. "
+         "Flow is measured on every pixel of each track's box."));
+    p->warned_no_mask = true;
+  }
+
+  GstBuffer *data = NULL;
+  try {
+    GST_OBJECT_LOCK (self);
+    if (p->estimator_dirty || !p->estimator) {
+      locomotion::FlowParams params;
+      params.method = p->method == GST_MOTION_FLOW_METHOD_DIS
+                          ? locomotion::FlowMethod::Dis
+                          : locomotion::FlowMethod::BlockMatching;
+      params.block_size = p->block_size;
+      params.search_range = p->search_range;
+      params.step = p->step;
+      params.min_contrast = p->min_contrast;
+      p->estimator = std::make_unique<locomotion::FlowEstimator> (params);
+      p->estimator_dirty = false;
+    }
+    const bool show = p->show_flow;
+    GST_OBJECT_UNLOCK (self);
+
+    const cv::Size size (GST_VIDEO_FRAME_WIDTH (frame), GST_VIDEO_FRAME_HEIGHT (frame));
+    const cv::Mat &gray = p->converter.to_gray (frame, size);
+    if (p->prev.size () != size)
+      p->have_prev = false;
+
+    p->fields.resize (tracks->n_tracks);
+    p->meta_fields.clear ();
+    gsize total = 0;
+    if (p->have_prev && tracks->n_tracks > 0) {
+      GstMapInfo mask_map = GST_MAP_INFO_INIT;
+      cv::Mat mask;
+      double mask_scale = 1.0;
+      if (mask_meta && gst_buffer_map (mask_meta->mask, &mask_map, GST_MAP_READ)) {
+        mask = cv::Mat (mask_meta->mask_height, mask_meta->mask_width, CV_8UC1, mask_map.data,
+            mask_meta->mask_stride);
+        mask_scale = (double)mask_meta->mask_width / mask_meta->frame_width;
+      }
+      for (guint i = 0; i < tracks->n_tracks; i++) {
+        const GstLocoTrack &t = tracks->tracks[i];
+        const cv::Rect box ((int)std::floor (t.x), (int)std::floor (t.y), (int)std::ceil (t.w),
+            (int)std::ceil (t.h));
+        p->estimator->compute (p->prev, gray, box, p->fields[i], mask, mask_scale);
+        total += gst_loco_flow_field_data_size (p->fields[i].cols, p->fields[i].rows);
+      }
+      if (mask_map.memory)
+        gst_buffer_unmap (mask_meta->mask, &mask_map);
+    } else {
+      for (auto &f : p->fields)
+        f = locomotion::FlowField ();
+    }
+    gray.copyTo (p->prev);
+    p->have_prev = true;
+
+    if (total > 0) {
+      data = gst_motion_flow_data_buffer (p, total);
+      GstMapInfo map;
+      if (!gst_buffer_map (data, &map, GST_MAP_WRITE))
+        throw std::runtime_error ("could not map a flow buffer");
+      gsize offset = 0;
+      for (guint i = 0; i < tracks->n_tracks; i++) {
+        const locomotion::FlowField &f = p->fields[i];
+        GstLocoFlowField mf;
+        mf.tracking_id = tracks->tracks[i].tracking_id;
+        mf.x = (gfloat)f.region.x;
+        mf.y = (gfloat)f.region.y;
+        mf.step_x = mf.step_y = (gfloat)f.step;
+        mf.cols = (guint)f.cols;
+        mf.rows = (guint)f.rows;
+        mf.vectors_offset = offset;
+        mf.valid_offset = offset + f.vectors.size () * 2 * sizeof (gfloat);
+        static_assert (sizeof (cv::Point2f) == 2 * sizeof (gfloat), "packed float pairs");
+        if (!f.vectors.empty ()) {
+          memcpy (map.data + mf.vectors_offset, f.vectors.data (),
+              f.vectors.size () * sizeof (cv::Point2f));
+          memcpy (map.data + mf.valid_offset, f.valid.data (), f.valid.size ());
+        }
+        offset += gst_loco_flow_field_data_size (mf.cols, mf.rows);
+        p->meta_fields.push_back (mf);
+      }
+      gst_buffer_unmap (data, &map);
+      gst_buffer_resize (data, 0, offset);
+    }
+    gst_buffer_add_loco_flow_meta (buffer, p->meta_fields.data (), p->meta_fields.size (), data);
+    if (data)
+      gst_buffer_unref (data);
+    if (show)
+      gst_motion_flow_draw (frame, p->fields);
+  } catch (const std::exception &e) {
+    if (data)
+      gst_buffer_unref (data);
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Optical flow failed."), ("%s", e.what ()));
+    return GST_FLOW_ERROR;
+  }
+  return GST_FLOW_OK;
+}

@@ -1,0 +1,78 @@
+// Optical flow inside a person's region, only on foreground pixels (the paper's Sec. 2.2 image
+// motion).
+#pragma once
+
+#include <opencv2/core.hpp>
+#include <opencv2/video/tracking.hpp>
+
+#include <cstdint>
+#include <vector>
+
+namespace locomotion
+{
+
+// How the flow is measured.
+enum class FlowMethod {
+  // Sum of absolute differences over square blocks, exhaustive search, then a sub-pixel
+  // Lucas-Kanade step on the block: the paper's method.
+  BlockMatching,
+  // OpenCV's dense inverse search (Kroeger et al. 2016), coarse to fine: copes with larger motion.
+  Dis,
+};
+
+// Settings of the flow measurement (pixels of the images given to FlowEstimator).
+struct FlowParams {
+  FlowMethod method = FlowMethod::BlockMatching;
+  // Side of the matched block (odd, 3 to 15).
+  int block_size = 7;
+  // Largest displacement searched in x and y, per frame.
+  int search_range = 7;
+  // Pixels between grid samples.
+  int step = 2;
+  // A match must beat the mean cost over the search window by this much per block pixel (grey
+  // levels), else the block has too little texture to tell its motion.
+  double min_contrast = 3.0;
+};
+
+// Flow on a grid over one region: sample (c, r) sits at (region.x + c*step, region.y + r*step) of
+// the current image and came from (x - dx, y - dy) in the previous one (backward differencing,
+// as the paper's model templates).
+struct FlowField {
+  cv::Rect region;
+  int step = 1;
+  int cols = 0, rows = 0;
+  std::vector<cv::Point2f> vectors;
+  std::vector<std::uint8_t> valid;
+  // Samples measured (valid) in this field.
+  int count_valid() const;
+};
+
+// Measures flow between consecutive gray frames inside regions; keeps its scratch buffers so a
+// stream allocates only while regions grow.
+class FlowEstimator
+{
+public:
+  explicit FlowEstimator(const FlowParams &params = {});
+
+  // Flow of region (clipped to the image) from prev to cur (same size, CV_8UC1). Where mask is
+  // given (CV_8UC1, mask_scale mask pixels per image pixel), only samples on foreground (255) are
+  // measured; the others are left invalid.
+  void compute(const cv::Mat &prev, const cv::Mat &cur, const cv::Rect &region, FlowField &out,
+               const cv::Mat &mask = cv::Mat(), double mask_scale = 1.0);
+
+  const FlowParams &params() const { return params_; }
+
+private:
+  void block_matching(const cv::Mat &prev, const cv::Mat &cur, FlowField &out);
+  void dis(const cv::Mat &prev, const cv::Mat &cur, FlowField &out);
+  static cv::Point2f refine(const cv::Mat &prev, const cv::Mat &cur, cv::Point p, cv::Point2f d,
+                            int half);
+
+  FlowParams params_;
+  cv::Ptr<cv::DISOpticalFlow> dis_;
+  cv::Mat diff_, cost_, dense_, dis_cur_, dis_prev_;
+  std::vector<float> volume_;
+  std::vector<std::uint8_t> wanted_;
+};
+
+} // namespace locomotion
