@@ -2,9 +2,13 @@
 # One line per module; keep the list sorted.
 core_sources = files(
   'background.cpp',
+  'bvh.cpp',
   'camera.cpp',
+  'cycles.cpp',
   'flow.cpp',
   'hfsm.cpp',
+  'model.cpp',
+  'skeleton.cpp',
   'speed_prior.cpp',
   'states.cpp',
   'tsai.cpp',

@@ -12,9 +12,12 @@ test_env.set('GST_DEBUG', '*:2')
 # Core unit tests: one executable per module; keep the list sorted.
 core_tests = [
   'background',
+  'bvh',
   'camera',
+  'cycles',
   'flow',
   'hfsm',
+  'model',
   'speed_prior',
   'states',
   'tsai',

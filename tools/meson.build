@@ -1,0 +1,4 @@
+# Command-line tools.
+executable('locomotion-model', 'locomotion-model.cpp',
+  dependencies : [locomotion_core_dep],
+  install : true)
