@@ -1,6 +1,8 @@
 # The plugin: one shared module, libgstlocomotion.so, registering every element.
 plugin_sources = files(
   'gstbgsub.cpp',
+  'gsthumantrack.cpp',
+  'gstlocoevents.cpp',
   'gstlocoframe.cpp',
   'gstmotionflow.cpp',
   'plugin.cpp',

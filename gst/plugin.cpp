@@ -7,6 +7,7 @@
 #endif
 
 #include "gstbgsub.h"
+#include "gsthumantrack.h"
 #include "gstmotionflow.h"
 
 #include <gst/locomotion/locomotion.h>
@@ -18,6 +19,7 @@ plugin_init (GstPlugin *plugin)
 
   gst_loco_metas_init ();
   ret |= GST_ELEMENT_REGISTER (bgsub, plugin);
+  ret |= GST_ELEMENT_REGISTER (humantrack, plugin);
   ret |= GST_ELEMENT_REGISTER (motionflow, plugin);
   return ret;
 }

@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 #include <opencv2/video.hpp>
 
+#include <algorithm>
 #include <stdexcept>
 
 namespace locomotion
@@ -56,6 +57,45 @@ void BackgroundSubtractor::reset()
 void BackgroundSubtractor::apply(const cv::Mat &frame, cv::Mat &mask, std::vector<Blob> &blobs,
                                  bool keep_shadows)
 {
+  prepare(frame);
+  model_->apply(frame, raw_, params_.learning_rate);
+  ++frames_;
+  finish(mask, blobs, keep_shadows);
+}
+
+void BackgroundSubtractor::apply(const cv::Mat &frame, const std::vector<cv::Rect> &held,
+                                 cv::Mat &mask, std::vector<Blob> &blobs, bool keep_shadows)
+{
+  prepare(frame);
+  const cv::Rect whole(0, 0, frame.cols, frame.rows);
+  held_.clear();
+  for (const cv::Rect &r : held) {
+    const cv::Rect clipped = r & whole;
+    if (!clipped.empty())
+      held_.push_back(clipped);
+  }
+  if (held_.empty() || frames_ == 0) { // nothing learned yet: there is no background to keep
+    model_->apply(frame, raw_, params_.learning_rate);
+    ++frames_;
+    finish(mask, blobs, keep_shadows);
+    return;
+  }
+  // Learning pass on a copy of the frame whose held pixels show the model's own background: the
+  // model learns the frame outside and only re-learns what it already has inside.
+  model_->getBackgroundImage(background_);
+  frame.copyTo(composite_);
+  for (const cv::Rect &r : held_)
+    background_(r).copyTo(composite_(r));
+  classify_held(frame); // before the learning pass, so that it sees the same model
+  model_->apply(composite_, raw_, effective_learning_rate());
+  ++frames_;
+  for (const cv::Rect &r : held_)
+    held_raw_(r).copyTo(raw_(r));
+  finish(mask, blobs, keep_shadows);
+}
+
+void BackgroundSubtractor::prepare(const cv::Mat &frame)
+{
   if (frame.empty())
     throw std::invalid_argument("background subtraction needs a non-empty frame");
   if (frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3))
@@ -65,9 +105,49 @@ void BackgroundSubtractor::apply(const cv::Mat &frame, cv::Mat &mask, std::vecto
     type_ = frame.type();
     create();
   }
-  model_->apply(frame, raw_, params_.learning_rate);
-  ++frames_;
+}
 
+double BackgroundSubtractor::effective_learning_rate() const
+{
+  if (params_.learning_rate >= 0)
+    return params_.learning_rate;
+  // OpenCV's automatic rate, 1 / min(2 n, history) with n counting this frame, computed here
+  // because the held apply runs MOG2 twice per frame, which would double OpenCV's own count.
+  return 1.0 /
+         std::min(2.0 * static_cast<double>(frames_ + 1), static_cast<double>(params_.history));
+}
+
+void BackgroundSubtractor::classify_held(const cv::Mat &frame)
+{
+  if (params_.method == BackgroundMethod::Mog2) {
+    // MOG2 with learning rate 0 changes no mode's weight, mean or variance (at most it swaps its
+    // weakest mode for one of weight 0), so this is its exact learning-free classification.
+    model_->apply(frame, held_raw_, 0.0);
+    return;
+  }
+  // KNN cannot classify without learning (learning rate 0 divides by zero in its update
+  // schedule, and every call writes samples), so compare with its background image instead.
+  held_raw_.create(frame.size(), CV_8U);
+  const int channels = frame.channels();
+  const double threshold = params_.var_threshold;
+  for (const cv::Rect &r : held_)
+    for (int y = r.y; y < r.y + r.height; ++y) {
+      const uchar *f = frame.ptr<uchar>(y) + r.x * channels;
+      const uchar *b = background_.ptr<uchar>(y) + r.x * channels;
+      uchar *out = held_raw_.ptr<uchar>(y) + r.x;
+      for (int x = 0; x < r.width; ++x) {
+        double d2 = 0;
+        for (int c = 0; c < channels; ++c) {
+          const double d = double(f[x * channels + c]) - double(b[x * channels + c]);
+          d2 += d * d;
+        }
+        out[x] = d2 > threshold ? kMaskForeground : kMaskBackground;
+      }
+    }
+}
+
+void BackgroundSubtractor::finish(cv::Mat &mask, std::vector<Blob> &blobs, bool keep_shadows)
+{
   // Shadows (127) are not foreground: threshold them away before the clean-up so that they do
   // not join people to their shadows.
   cv::threshold(raw_, mask, kMaskShadow, kMaskForeground, cv::THRESH_BINARY);

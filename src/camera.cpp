@@ -369,6 +369,29 @@ double Camera::pixel_height(const Eigen::Vector3d &foot, double height_m) const
   return cv::norm(project(foot + Eigen::Vector3d(0, 0, height_m)) - project(foot));
 }
 
+Camera Camera::resized(cv::Size size) const
+{
+  const cv::Size own = image_size();
+  if (size == own)
+    return *this;
+  if (size.width <= 0 || size.height <= 0)
+    throw std::invalid_argument("camera: cannot resize to an empty image");
+  const double sx = double(size.width) / own.width, sy = double(size.height) / own.height;
+  if (std::abs(sx / sy - 1.0) > 0.01)
+    throw std::invalid_argument(
+        "camera: calibrated for " + std::to_string(own.width) + "x" + std::to_string(own.height) +
+        " but the frames are " + std::to_string(size.width) + "x" + std::to_string(size.height) +
+        ", another aspect ratio: give a camera file calibrated for this view");
+  cv::Matx33d k = camera_matrix();
+  // Pixel centres: x' + 0.5 = (x + 0.5) * s.
+  k(0, 0) *= sx;
+  k(0, 1) *= sx;
+  k(0, 2) = (k(0, 2) + 0.5) * sx - 0.5;
+  k(1, 1) *= sy;
+  k(1, 2) = (k(1, 2) + 0.5) * sy - 0.5;
+  return Camera(size, k, distortion(), rvec(), tvec());
+}
+
 Camera Camera::from_simple(const SimpleCameraSpec &s)
 {
   if (s.image_width < 1 || s.image_height < 1)

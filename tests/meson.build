@@ -14,12 +14,17 @@ core_tests = [
   'background',
   'bvh',
   'camera',
-  'cycles',
   'flow',
+  'cycles',
   'hfsm',
   'model',
+  'person_detector',
   'speed_prior',
   'states',
+  'synth',
+  'tracker',
+  'tracker_assignment',
+  'tracker_kalman',
   'tsai',
 ]
 

@@ -2,3 +2,7 @@
 executable('locomotion-model', 'locomotion-model.cpp',
   dependencies : [locomotion_core_dep],
   install : true)
+
+executable('locomotion-scene', 'locomotion-scene.cpp',
+  dependencies : [locomotion_core_dep],
+  install : true)

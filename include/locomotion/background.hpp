@@ -50,6 +50,15 @@ public:
   // than the last one resets the model. Reuses the buffers of mask and blobs.
   void apply(const cv::Mat &frame, cv::Mat &mask, std::vector<Blob> &blobs,
              bool keep_shadows = false);
+  // As apply above, but the model learns nothing inside the held rectangles (frame pixels of
+  // this subtractor, e.g. the boxes of people a tracker holds), so a person who stands still
+  // there stays foreground; outside them learning is as usual. Rectangles are clipped to the
+  // frame; none, or a model that has not seen a frame yet, is the plain apply.
+  // MOG2 classifies held pixels exactly (a learning-rate-0 pass); KNN has no learning-free
+  // pass, so its held pixels are foreground where they differ from the background image by
+  // more than var_threshold (squared distance), and are never marked as shadow.
+  void apply(const cv::Mat &frame, const std::vector<cv::Rect> &held, cv::Mat &mask,
+             std::vector<Blob> &blobs, bool keep_shadows = false);
 
   // Forgets everything learned; the next frame starts a new model.
   void reset();
@@ -64,6 +73,15 @@ public:
 
 private:
   void create();
+  // Validates the frame and (re)creates the model for its size and type.
+  void prepare(const cv::Mat &frame);
+  // The model's learning rate for the next frame, as OpenCV would choose it when automatic.
+  double effective_learning_rate() const;
+  // Cleans raw_ into mask and finds the blobs (shadows kept as 127 if asked).
+  void finish(cv::Mat &mask, std::vector<Blob> &blobs, bool keep_shadows);
+  // Writes into raw_, inside the held rectangles only, the classification of frame against the
+  // model without learning (see the held apply).
+  void classify_held(const cv::Mat &frame);
 
   BackgroundParams params_;
   cv::Ptr<cv::BackgroundSubtractor> model_;
@@ -72,6 +90,10 @@ private:
   long frames_ = 0;
   cv::Mat kernel_;
   cv::Mat raw_, labels_, stats_, centroids_;
+  // Scratch of the held apply: clipped rectangles, the background image, the frame with the
+  // background pasted into the held rectangles, and the learning-free classification.
+  std::vector<cv::Rect> held_;
+  cv::Mat background_, composite_, held_raw_;
 };
 
 // Finds connected components of mask == 255 of at least min_area pixels; drops smaller ones from

@@ -60,6 +60,10 @@ public:
   void save(const std::string &path, const std::string &comment = "") const;
   // Builds the camera that the simple form describes (see SimpleCameraSpec).
   static Camera from_simple(const SimpleCameraSpec &spec);
+  // The same camera for frames resized to `size` (e.g. a calibrated 768×576 view decoded or
+  // scaled to 384×288): intrinsics scaled, distortion and pose kept. Throws
+  // std::invalid_argument when the aspect ratio differs by more than 1 % (a crop, not a resize).
+  Camera resized(cv::Size size) const;
 
   // Pixel of a world point (metres). Points at or behind the camera plane give NaN coordinates.
   cv::Point2d project(const Eigen::Vector3d &world) const;

@@ -177,3 +177,85 @@ TEST(BackgroundSubtractor, RejectsBadInput)
   EXPECT_THROW(sub.apply(cv::Mat(), mask, blobs), std::invalid_argument);
   EXPECT_THROW(sub.apply(cv::Mat(10, 10, CV_32FC1), mask, blobs), std::invalid_argument);
 }
+
+namespace
+{
+
+// Two squares stop for 600 frames (20 s at 30 fps), one inside a held rectangle and one outside;
+// returns the foreground fractions of the held square, the free square, and of the held
+// square's place once it has gone.
+struct HoldResult {
+  double held_fg = 0, free_fg = 0, vacated_fg = 0;
+};
+
+HoldResult run_hold_scene(const BackgroundParams &p)
+{
+  const cv::Size size(160, 120);
+  const cv::Mat bg = make_background(size);
+  std::mt19937 rng(5);
+  BackgroundSubtractor sub(p);
+  cv::Mat mask;
+  std::vector<Blob> blobs;
+  const cv::Rect held_square(20, 40, 24, 30), free_square(100, 40, 24, 30);
+  const std::vector<cv::Rect> held{{held_square.x - 4, held_square.y - 4, 32, 38}};
+  HoldResult r;
+  for (int i = 0; i < 60 + 600 + 30; ++i) {
+    cv::Mat frame = bg.clone();
+    const bool present = i >= 60 && i < 660;
+    if (present) {
+      frame(held_square).setTo(cv::Scalar(20, 200, 30));
+      frame(free_square).setTo(cv::Scalar(200, 40, 220));
+    }
+    add_noise(frame, rng);
+    // The tracker holds the square while it is there, and lets go when it leaves.
+    sub.apply(frame, present ? held : std::vector<cv::Rect>{}, mask, blobs);
+    if (i == 659) {
+      r.held_fg =
+          cv::countNonZero(mask(held_square) == kMaskForeground) / double(held_square.area());
+      r.free_fg =
+          cv::countNonZero(mask(free_square) == kMaskForeground) / double(free_square.area());
+    }
+  }
+  r.vacated_fg =
+      cv::countNonZero(mask(held_square) == kMaskForeground) / double(held_square.area());
+  return r;
+}
+
+} // namespace
+
+TEST(BackgroundSubtractor, HeldRegionIsNotLearnedMog2)
+{
+  const HoldResult r = run_hold_scene({});
+  EXPECT_GE(r.held_fg, 0.95);
+  EXPECT_LE(r.free_fg, 0.05);    // the still square outside the hold is absorbed
+  EXPECT_LE(r.vacated_fg, 0.05); // the held place still knows its background
+}
+
+TEST(BackgroundSubtractor, HeldRegionIsNotLearnedKnn)
+{
+  BackgroundParams p;
+  p.method = BackgroundMethod::Knn;
+  p.var_threshold = 400;
+  const HoldResult r = run_hold_scene(p);
+  EXPECT_GE(r.held_fg, 0.95);
+  EXPECT_LE(r.free_fg, 0.05);
+  EXPECT_LE(r.vacated_fg, 0.05);
+}
+
+TEST(BackgroundSubtractor, HeldApplyWithoutRectanglesIsThePlainApply)
+{
+  const cv::Mat bg = make_background({64, 48});
+  BackgroundSubtractor a, b;
+  cv::Mat ma, mb;
+  std::vector<Blob> ba, bb;
+  for (int i = 0; i < 20; ++i) {
+    cv::Mat frame = bg.clone();
+    if (i > 10)
+      frame(cv::Rect(5 + i, 10, 12, 12)).setTo(cv::Scalar(0, 0, 255));
+    a.apply(frame, ma, ba);
+    // A rectangle wholly outside the frame is clipped away.
+    b.apply(frame, {cv::Rect(-50, -50, 10, 10)}, mb, bb);
+  }
+  EXPECT_EQ(cv::countNonZero(ma != mb), 0);
+  EXPECT_EQ(a.frames(), b.frames());
+}

@@ -345,3 +345,17 @@ TEST(Camera, BadFilesNameTheFileAndTheKey)
 
   EXPECT_THROW(Camera::load(temp_path("does-not-exist.yml")), std::runtime_error);
 }
+
+TEST(Camera, ResizedCameraProjectsToScaledPixels)
+{
+  const Camera cam = Camera::from_simple({768, 576, 800, 6.0, 30, 0, 10});
+  const Camera half = cam.resized({384, 288});
+  EXPECT_EQ(half.image_size(), cv::Size(384, 288));
+  for (const Eigen::Vector3d &w :
+       {Eigen::Vector3d(0, 10, 0), Eigen::Vector3d(2, 15, 1.7), Eigen::Vector3d(-3, 8, 0.5)}) {
+    const cv::Point2d a = cam.project(w), b = half.project(w);
+    EXPECT_NEAR(b.x, (a.x + 0.5) * 0.5 - 0.5, 1e-9);
+    EXPECT_NEAR(b.y, (a.y + 0.5) * 0.5 - 0.5, 1e-9);
+  }
+  EXPECT_THROW(cam.resized({640, 640}), std::invalid_argument);
+}

@@ -4,6 +4,7 @@ gst_test_utils = static_library('loco-test-utils', 'loco_test_utils.cpp',
 
 gst_tests = [
   'bgsub',
+  'humantrack',
   'metas',
   'motionflow',
 ]
@@ -11,8 +12,8 @@ gst_tests = [
 foreach t : gst_tests
   exe = executable('test-gst-' + t, ['test_' + t + '.cpp', 'gst_test_main.cpp'],
     link_with : gst_test_utils,
-    dependencies : [gstcheck_dep, gstvideo_dep, gstapp_dep, gstlocomotion_meta_dep, opencv_dep,
-      gtest_dep])
+    dependencies : [gstcheck_dep, gstvideo_dep, gstapp_dep, gstlocomotion_meta_dep,
+      locomotion_core_dep, gtest_dep])
   test('gst-' + t, exe, env : test_env, protocol : 'gtest', suite : 'gst', timeout : 300,
     depends : gstlocomotion_plugin)
 endforeach

@@ -1,0 +1,595 @@
+/* gst-locomotion: people on the ground plane of a calibrated camera
+ * Copyright (C) 2026 gst-locomotion developers
+ *
+ * This library is free software; you can redistribute it and/or modify it under the terms of the
+ * GNU Library General Public License as published by the Free Software Foundation; either
+ * version 2 of the License, or (at your option) any later version.
+ */
+
+/**
+ * SECTION:element-humantrack
+ * @title: humantrack
+ *
+ * Tracks people on the ground plane of a calibrated camera, from the foreground mask that
+ * `bgsub` attaches (#GstLocoMaskMeta). Blobs become person hypotheses gated by the height a
+ * person would have at their ground position (a blob holding several people is split at head
+ * candidates, fragments of one person are merged); a Kalman filter per person and a global
+ * assignment per frame keep identities through short occlusions and crossings. Each frame leaves
+ * with a #GstLocoTrackMeta: per track its id, status, image box, foot and head points, ground
+ * position (metres), height, velocity, speed and heading.
+ *
+ * People who stop stay tracked: humantrack sends the boxes of its confirmed tracks upstream (a
+ * custom upstream event) and `bgsub` does not learn them into the background while they are
+ * there, so a person standing still for minutes stays foreground. `hold-background=false` turns
+ * this off.
+ *
+ * A message is posted on the bus when a track is confirmed (`track-started`) and when it is
+ * removed (`track-ended`), with its id, frame number and time.
+ *
+ * Without `camera` a default camera is used (a view from 4 m up, tilted 25° down, 56° across:
+ * `examples/cameras/default.yml`) with a warning: distances and speeds are then rough. Camera
+ * files calibrated for another frame size of the same aspect ratio are rescaled.
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 -m filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! decodebin
+ * ! \
+ *     videoconvert ! bgsub ! humantrack camera=examples/cameras/pets09-view001.yml framerate=7/1 !
+ * \ fakesink
+ * ]| tracks the pedestrians of PETS 2009 view 1 (captured at 7 fps although its AVI header says
+ * 10).
+ */
+
+#ifdef HAVE_CONFIG_H
+#include "config.h"
+#endif
+
+#include "gsthumantrack.h"
+#include "gstlocoevents.h"
+
+#include <gst/locomotion/locomotion.h>
+#include <gst/video/video.h>
+#include <locomotion/camera.hpp>
+#include <locomotion/tracker.hpp>
+
+#include <memory>
+#include <map>
+#include <string>
+#include <vector>
+
+GST_DEBUG_CATEGORY_STATIC (gst_human_track_debug);
+#define GST_CAT_DEFAULT gst_human_track_debug
+
+enum {
+  PROP_0,
+  PROP_CAMERA,
+  PROP_FRAMERATE,
+  PROP_MIN_HEIGHT,
+  PROP_MAX_HEIGHT,
+  PROP_GATE_DISTANCE,
+  PROP_CONFIRM_FRAMES,
+  PROP_DROP_FRAMES,
+  PROP_HOLD_BACKGROUND,
+};
+
+#define DEFAULT_PROP_CAMERA NULL
+#define DEFAULT_PROP_MIN_HEIGHT 1.5
+#define DEFAULT_PROP_MAX_HEIGHT 2.0
+#define DEFAULT_PROP_GATE_DISTANCE 1.5
+#define DEFAULT_PROP_CONFIRM_FRAMES 5
+#define DEFAULT_PROP_DROP_FRAMES 30
+#define DEFAULT_PROP_HOLD_BACKGROUND TRUE
+
+struct GstHumanTrackPrivate {
+  /* Properties (under the object lock). */
+  std::string camera_path;
+  gint fps_n = 0, fps_d = 1;
+  double min_height = DEFAULT_PROP_MIN_HEIGHT;
+  double max_height = DEFAULT_PROP_MAX_HEIGHT;
+  double gate_distance = DEFAULT_PROP_GATE_DISTANCE;
+  int confirm_frames = DEFAULT_PROP_CONFIRM_FRAMES;
+  int drop_frames = DEFAULT_PROP_DROP_FRAMES;
+  bool hold_background = DEFAULT_PROP_HOLD_BACKGROUND;
+  bool tracker_dirty = true;
+
+  /* Streaming state. */
+  std::unique_ptr<locomotion::Camera> calibrated; /* as loaded, any size */
+  std::unique_ptr<locomotion::Camera> camera;     /* for the negotiated frame size */
+  std::unique_ptr<locomotion::PersonTracker> tracker;
+  GstVideoInfo info;
+  guint64 frame = 0;
+  double last_t = -1;
+  bool warned_no_mask = false;
+  bool sent_empty_hold = true;
+  std::vector<locomotion::Blob> blobs;
+  std::vector<GstLocoTrack> meta_tracks;
+  std::vector<cv::Rect> hold;
+  /* Confirmed tracks of the last frame, to tell which ended and where. */
+  std::map<int, locomotion::Track> confirmed;
+};
+
+struct _GstHumanTrack {
+  GstBaseTransform parent;
+  GstHumanTrackPrivate *priv;
+};
+
+#define gst_human_track_parent_class parent_class
+G_DEFINE_TYPE (GstHumanTrack, gst_human_track, GST_TYPE_BASE_TRANSFORM);
+GST_ELEMENT_REGISTER_DEFINE (humantrack, "humantrack", GST_RANK_NONE, GST_TYPE_HUMAN_TRACK);
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE (
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS ("video/x-raw(ANY)"));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE (
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS ("video/x-raw(ANY)"));
+
+static void gst_human_track_set_property (
+    GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec);
+static void gst_human_track_get_property (
+    GObject *object, guint prop_id, GValue *value, GParamSpec *pspec);
+static void gst_human_track_finalize (GObject *object);
+static gboolean gst_human_track_start (GstBaseTransform *trans);
+static gboolean gst_human_track_stop (GstBaseTransform *trans);
+static gboolean gst_human_track_set_caps (
+    GstBaseTransform *trans, GstCaps *incaps, GstCaps *outcaps);
+static gboolean gst_human_track_sink_event (GstBaseTransform *trans, GstEvent *event);
+static GstFlowReturn gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf);
+
+static void
+gst_human_track_class_init (GstHumanTrackClass *klass)
+{
+  GObjectClass *gobject_class = G_OBJECT_CLASS (klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
+  GstBaseTransformClass *trans_class = GST_BASE_TRANSFORM_CLASS (klass);
+  const GParamFlags flags = (GParamFlags)(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS);
+  const GParamFlags live = (GParamFlags)(flags | GST_PARAM_MUTABLE_PLAYING);
+
+  gobject_class->set_property = gst_human_track_set_property;
+  gobject_class->get_property = gst_human_track_get_property;
+  gobject_class->finalize = gst_human_track_finalize;
+
+  /**
+   * GstHumanTrack:camera:
+   *
+   * The camera's calibration file.
+   */
+  g_object_class_install_property (gobject_class, PROP_CAMERA,
+      g_param_spec_string ("camera", "Camera file",
+          "Camera calibration: an OpenCV FileStorage YAML/JSON file (full form: camera_matrix, "
+          "distortion_coefficients, rvec, tvec; or simple form: focal_length_px, "
+          "camera_height_m, tilt_deg) or a Tsai calibration XML (PETS); unset: a default camera "
+          "4 m up, tilted 25 degrees down",
+          DEFAULT_PROP_CAMERA, (GParamFlags)(flags | GST_PARAM_MUTABLE_READY)));
+  /**
+   * GstHumanTrack:framerate:
+   *
+   * The true frame rate, where the container's is wrong.
+   */
+  g_object_class_install_property (gobject_class, PROP_FRAMERATE,
+      gst_param_spec_fraction ("framerate", "Frame rate",
+          "The rate at which the frames were captured, for speeds in m/s, where the container "
+          "says otherwise (vtest.avi: 7/1 although its header says 10/1); 0/1 uses the "
+          "timestamps",
+          0, 1, G_MAXINT, 1, 0, 1, (GParamFlags)(flags | GST_PARAM_MUTABLE_READY)));
+  /**
+   * GstHumanTrack:min-height:
+   *
+   * Shortest person accepted.
+   */
+  g_object_class_install_property (gobject_class, PROP_MIN_HEIGHT,
+      g_param_spec_double ("min-height", "Minimum height",
+          "Shortest standing height in metres a blob may show to be taken for a person (a "
+          "tolerance of 0.1 m is added for ragged masks); restarts tracking",
+          0.3, 3.0, DEFAULT_PROP_MIN_HEIGHT, live));
+  /**
+   * GstHumanTrack:max-height:
+   *
+   * Tallest person accepted.
+   */
+  g_object_class_install_property (gobject_class, PROP_MAX_HEIGHT,
+      g_param_spec_double ("max-height", "Maximum height",
+          "Tallest standing height in metres a blob may show to be taken for a person; "
+          "restarts tracking",
+          0.3, 3.0, DEFAULT_PROP_MAX_HEIGHT, live));
+  /**
+   * GstHumanTrack:gate-distance:
+   *
+   * How far a detection may be from a track's prediction.
+   */
+  g_object_class_install_property (gobject_class, PROP_GATE_DISTANCE,
+      g_param_spec_double ("gate-distance", "Gate distance",
+          "Largest distance in metres on the ground between a track's predicted position and a "
+          "detection it takes (also gated at 99 % of the filter's uncertainty); restarts "
+          "tracking",
+          0.1, 10.0, DEFAULT_PROP_GATE_DISTANCE, live));
+  /**
+   * GstHumanTrack:confirm-frames:
+   *
+   * Frames a new track must be seen before it is a person.
+   */
+  g_object_class_install_property (gobject_class, PROP_CONFIRM_FRAMES,
+      g_param_spec_int ("confirm-frames", "Frames to confirm",
+          "Frames a new track must be detected in before it is confirmed as a person (tentative "
+          "before; a tentative track missed 2 frames in a row is dropped); restarts tracking",
+          1, 1000, DEFAULT_PROP_CONFIRM_FRAMES, live));
+  /**
+   * GstHumanTrack:drop-frames:
+   *
+   * Frames a lost track is kept.
+   */
+  g_object_class_install_property (gobject_class, PROP_DROP_FRAMES,
+      g_param_spec_int ("drop-frames", "Frames to drop",
+          "Consecutive frames a confirmed track may go undetected (lost, position predicted) "
+          "before it is removed; restarts tracking",
+          1, 100000, DEFAULT_PROP_DROP_FRAMES, live));
+  /**
+   * GstHumanTrack:hold-background:
+   *
+   * Keeps tracked people out of bgsub's background.
+   */
+  g_object_class_install_property (gobject_class, PROP_HOLD_BACKGROUND,
+      g_param_spec_boolean ("hold-background", "Hold background",
+          "Ask bgsub upstream not to learn the confirmed people into its background, so that "
+          "people who stand still stay foreground and tracked",
+          DEFAULT_PROP_HOLD_BACKGROUND, live));
+
+  gst_element_class_set_static_metadata (element_class, "Human tracker", "Analyzer/Video",
+      "Tracks people on the ground plane of a calibrated camera from a foreground mask meta and "
+      "attaches their tracks as a meta",
+      "gst-locomotion developers");
+  gst_element_class_add_static_pad_template (element_class, &sink_template);
+  gst_element_class_add_static_pad_template (element_class, &src_template);
+
+  trans_class->start = GST_DEBUG_FUNCPTR (gst_human_track_start);
+  trans_class->stop = GST_DEBUG_FUNCPTR (gst_human_track_stop);
+  trans_class->set_caps = GST_DEBUG_FUNCPTR (gst_human_track_set_caps);
+  trans_class->sink_event = GST_DEBUG_FUNCPTR (gst_human_track_sink_event);
+  trans_class->transform_ip = GST_DEBUG_FUNCPTR (gst_human_track_transform_ip);
+  /* In place, never passthrough: the meta is added to the buffer. */
+  trans_class->passthrough_on_same_caps = FALSE;
+  trans_class->transform_ip_on_passthrough = FALSE;
+
+  GST_DEBUG_CATEGORY_INIT (gst_human_track_debug, "humantrack", 0, "Human tracker");
+}
+
+static void
+gst_human_track_init (GstHumanTrack *self)
+{
+  self->priv = new GstHumanTrackPrivate ();
+  gst_video_info_init (&self->priv->info);
+  gst_base_transform_set_in_place (GST_BASE_TRANSFORM (self), TRUE);
+}
+
+static void
+gst_human_track_finalize (GObject *object)
+{
+  GstHumanTrack *self = GST_HUMAN_TRACK (object);
+  delete self->priv;
+  self->priv = nullptr;
+  G_OBJECT_CLASS (parent_class)->finalize (object);
+}
+
+static void
+gst_human_track_set_property (
+    GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec)
+{
+  GstHumanTrack *self = GST_HUMAN_TRACK (object);
+  GstHumanTrackPrivate *p = self->priv;
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_CAMERA: {
+      const gchar *path = g_value_get_string (value);
+      p->camera_path = path ? path : "";
+      break;
+    }
+    case PROP_FRAMERATE:
+      p->fps_n = gst_value_get_fraction_numerator (value);
+      p->fps_d = gst_value_get_fraction_denominator (value);
+      break;
+    case PROP_MIN_HEIGHT:
+      p->min_height = g_value_get_double (value);
+      break;
+    case PROP_MAX_HEIGHT:
+      p->max_height = g_value_get_double (value);
+      break;
+    case PROP_GATE_DISTANCE:
+      p->gate_distance = g_value_get_double (value);
+      break;
+    case PROP_CONFIRM_FRAMES:
+      p->confirm_frames = g_value_get_int (value);
+      break;
+    case PROP_DROP_FRAMES:
+      p->drop_frames = g_value_get_int (value);
+      break;
+    case PROP_HOLD_BACKGROUND:
+      p->hold_background = g_value_get_boolean (value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  if (prop_id != PROP_HOLD_BACKGROUND)
+    p->tracker_dirty = true;
+  GST_OBJECT_UNLOCK (self);
+}
+
+static void
+gst_human_track_get_property (GObject *object, guint prop_id, GValue *value, GParamSpec *pspec)
+{
+  GstHumanTrack *self = GST_HUMAN_TRACK (object);
+  GstHumanTrackPrivate *p = self->priv;
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_CAMERA:
+      g_value_set_string (value, p->camera_path.empty () ? NULL : p->camera_path.c_str ());
+      break;
+    case PROP_FRAMERATE:
+      gst_value_set_fraction (value, p->fps_n, p->fps_d);
+      break;
+    case PROP_MIN_HEIGHT:
+      g_value_set_double (value, p->min_height);
+      break;
+    case PROP_MAX_HEIGHT:
+      g_value_set_double (value, p->max_height);
+      break;
+    case PROP_GATE_DISTANCE:
+      g_value_set_double (value, p->gate_distance);
+      break;
+    case PROP_CONFIRM_FRAMES:
+      g_value_set_int (value, p->confirm_frames);
+      break;
+    case PROP_DROP_FRAMES:
+      g_value_set_int (value, p->drop_frames);
+      break;
+    case PROP_HOLD_BACKGROUND:
+      g_value_set_boolean (value, p->hold_background);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+/* Reads the camera file at start, so that a bad file fails the pipeline before any frame. */
+static gboolean
+gst_human_track_start (GstBaseTransform *trans)
+{
+  GstHumanTrack *self = GST_HUMAN_TRACK (trans);
+  GstHumanTrackPrivate *p = self->priv;
+
+  GST_OBJECT_LOCK (self);
+  const std::string path = p->camera_path;
+  GST_OBJECT_UNLOCK (self);
+  p->calibrated.reset ();
+  if (path.empty ()) {
+    GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS, ("humantrack has no camera file."),
+        ("Set camera=FILE (see examples/cameras/); using a default camera 4 m up, tilted 25 "
+         "degrees down, 56 degrees across: ground positions, heights and speeds are rough."));
+    return TRUE;
+  }
+  try {
+    p->calibrated = std::make_unique<locomotion::Camera> (locomotion::Camera::load (path));
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ, ("Cannot use camera file \"%s\".", path.c_str ()),
+        ("%s", e.what ()));
+    return FALSE;
+  }
+  return TRUE;
+}
+
+static gboolean
+gst_human_track_stop (GstBaseTransform *trans)
+{
+  GstHumanTrackPrivate *p = GST_HUMAN_TRACK (trans)->priv;
+  p->tracker.reset ();
+  p->camera.reset ();
+  p->frame = 0;
+  p->last_t = -1;
+  p->warned_no_mask = false;
+  p->confirmed.clear ();
+  return TRUE;
+}
+
+static gboolean
+gst_human_track_set_caps (GstBaseTransform *trans, GstCaps *incaps, GstCaps *outcaps)
+{
+  GstHumanTrack *self = GST_HUMAN_TRACK (trans);
+  GstHumanTrackPrivate *p = self->priv;
+  (void)outcaps;
+
+  if (!gst_video_info_from_caps (&p->info, incaps)) {
+    GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, ("humantrack cannot read the video caps."),
+        ("caps: %" GST_PTR_FORMAT, incaps));
+    return FALSE;
+  }
+  const cv::Size size (GST_VIDEO_INFO_WIDTH (&p->info), GST_VIDEO_INFO_HEIGHT (&p->info));
+  try {
+    if (p->calibrated)
+      p->camera = std::make_unique<locomotion::Camera> (p->calibrated->resized (size));
+    else
+      p->camera = std::make_unique<locomotion::Camera> (locomotion::Camera::from_simple (
+          { size.width, size.height, 600.0 * size.width / 640.0, 4.0, 25.0, 0.0, 0.0 }));
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR (
+        self, RESOURCE, SETTINGS, ("The camera does not fit the video."), ("%s", e.what ()));
+    return FALSE;
+  }
+  GST_OBJECT_LOCK (self);
+  p->tracker_dirty = true;
+  GST_OBJECT_UNLOCK (self);
+  return TRUE;
+}
+
+static gboolean
+gst_human_track_sink_event (GstBaseTransform *trans, GstEvent *event)
+{
+  GstHumanTrackPrivate *p = GST_HUMAN_TRACK (trans)->priv;
+  /* After a flushing seek nobody is where they were. */
+  if (GST_EVENT_TYPE (event) == GST_EVENT_FLUSH_STOP) {
+    if (p->tracker)
+      p->tracker->reset ();
+    p->last_t = -1;
+    p->confirmed.clear ();
+  }
+  return GST_BASE_TRANSFORM_CLASS (parent_class)->sink_event (trans, event);
+}
+
+static void
+gst_human_track_post (GstHumanTrack *self, const char *name, const locomotion::Track &t,
+    guint64 frame, GstClockTime pts)
+{
+  GstStructure *s = gst_structure_new (name, "id", G_TYPE_UINT, (guint)t.id, "frame", G_TYPE_UINT64,
+      frame, "timestamp", G_TYPE_UINT64, pts, "ground-x", G_TYPE_DOUBLE, t.ground.x (), "ground-y",
+      G_TYPE_DOUBLE, t.ground.y (), "height", G_TYPE_DOUBLE, t.height_m, NULL);
+  gst_element_post_message (GST_ELEMENT (self), gst_message_new_element (GST_OBJECT (self), s));
+}
+
+/* Frame time in seconds: from the stated frame rate, else the timestamps, else the caps rate. */
+static bool
+gst_human_track_time (GstHumanTrack *self, GstBuffer *buf, gint fps_n, gint fps_d, double &t)
+{
+  GstHumanTrackPrivate *p = self->priv;
+  if (fps_n > 0)
+    t = (double)p->frame * fps_d / fps_n;
+  else if (GST_BUFFER_PTS_IS_VALID (buf))
+    t = (double)GST_BUFFER_PTS (buf) / GST_SECOND;
+  else if (GST_VIDEO_INFO_FPS_N (&p->info) > 0)
+    t = (double)p->frame * GST_VIDEO_INFO_FPS_D (&p->info) / GST_VIDEO_INFO_FPS_N (&p->info);
+  else
+    return false;
+  /* Repeated timestamps would stall the filter: keep time moving. */
+  if (p->last_t >= 0 && t <= p->last_t)
+    t = p->last_t + 1e-3;
+  p->last_t = t;
+  return true;
+}
+
+static GstFlowReturn
+gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
+{
+  GstHumanTrack *self = GST_HUMAN_TRACK (trans);
+  GstHumanTrackPrivate *p = self->priv;
+
+  GstLocoMaskMeta *mask_meta = gst_buffer_get_loco_mask_meta (buf);
+  if (!mask_meta) {
+    if (!p->warned_no_mask) {
+      GST_ELEMENT_WARNING (self, STREAM, FAILED, ("humantrack got frames without a mask."),
+          ("No GstLocoMaskMeta on the buffer: put bgsub before humantrack. Frames pass on "
+           "untracked."));
+      p->warned_no_mask = true;
+    }
+    p->frame++;
+    return GST_FLOW_OK;
+  }
+
+  try {
+    GST_OBJECT_LOCK (self);
+    if (p->tracker_dirty || !p->tracker) {
+      locomotion::TrackerParams params;
+      params.detection.min_height_m = p->min_height;
+      params.detection.max_height_m = std::max (p->min_height, p->max_height);
+      params.gate_max_m = p->gate_distance;
+      params.confirm_frames = p->confirm_frames;
+      params.drop_frames = p->drop_frames;
+      p->tracker = std::make_unique<locomotion::PersonTracker> (*p->camera, params);
+      p->tracker_dirty = false;
+      p->last_t = -1;
+      p->confirmed.clear ();
+    }
+    const gint fps_n = p->fps_n, fps_d = p->fps_d;
+    const bool hold = p->hold_background;
+    GST_OBJECT_UNLOCK (self);
+
+    double t;
+    if (!gst_human_track_time (self, buf, fps_n, fps_d, t)) {
+      GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("humantrack cannot tell the time of frames."),
+          ("Buffers have no timestamps and the caps no frame rate: set framerate=N/D."));
+      return GST_FLOW_ERROR;
+    }
+
+    p->blobs.clear ();
+    for (guint i = 0; i < mask_meta->n_blobs; i++) {
+      const GstLocoBlob &b = mask_meta->blobs[i];
+      locomotion::Blob lb;
+      lb.box = cv::Rect (b.x, b.y, b.width, b.height);
+      lb.area = (int)b.area;
+      lb.centroid = cv::Point2d (b.cx, b.cy);
+      p->blobs.push_back (lb);
+    }
+    GstMapInfo map;
+    if (!gst_buffer_map (mask_meta->mask, &map, GST_MAP_READ))
+      throw std::runtime_error ("cannot map the foreground mask");
+    const cv::Mat mask (
+        mask_meta->mask_height, mask_meta->mask_width, CV_8UC1, map.data, mask_meta->mask_stride);
+    const double mask_scale = (double)mask_meta->mask_width / mask_meta->frame_width;
+    try {
+      p->tracker->update (mask, mask_scale, p->blobs, t);
+    } catch (...) {
+      gst_buffer_unmap (mask_meta->mask, &map);
+      throw;
+    }
+    gst_buffer_unmap (mask_meta->mask, &map);
+
+    /* Track metas are in this buffer's pixels (the mask meta's frame size). */
+    const double sx = (double)mask_meta->frame_width / GST_VIDEO_INFO_WIDTH (&p->info);
+    const double sy = (double)mask_meta->frame_height / GST_VIDEO_INFO_HEIGHT (&p->info);
+    p->meta_tracks.clear ();
+    std::map<int, locomotion::Track> now;
+    for (const locomotion::Track &t : p->tracker->tracks ()) {
+      GstLocoTrack m{};
+      m.tracking_id = (guint)t.id;
+      m.status = t.status == locomotion::TrackStatus::Tentative   ? GST_LOCO_TRACK_TENTATIVE
+                 : t.status == locomotion::TrackStatus::Confirmed ? GST_LOCO_TRACK_CONFIRMED
+                                                                  : GST_LOCO_TRACK_LOST;
+      m.first_seen = (GstClockTime)(t.first_seen * GST_SECOND);
+      m.last_seen = (GstClockTime)(t.last_seen * GST_SECOND);
+      m.x = (gfloat)(t.box.x * sx);
+      m.y = (gfloat)(t.box.y * sy);
+      m.w = (gfloat)(t.box.width * sx);
+      m.h = (gfloat)(t.box.height * sy);
+      m.foot_x = (gfloat)(t.foot_px.x * sx);
+      m.foot_y = (gfloat)(t.foot_px.y * sy);
+      m.head_x = (gfloat)(t.head_px.x * sx);
+      m.head_y = (gfloat)(t.head_px.y * sy);
+      m.ground_x = (gfloat)t.ground.x ();
+      m.ground_y = (gfloat)t.ground.y ();
+      m.height = (gfloat)t.height_m;
+      m.vx = (gfloat)t.velocity.x ();
+      m.vy = (gfloat)t.velocity.y ();
+      m.speed = (gfloat)t.speed_mps;
+      m.heading = (gfloat)t.heading;
+      m.confidence = (gfloat)t.confidence;
+      p->meta_tracks.push_back (m);
+      if (t.status != locomotion::TrackStatus::Tentative) {
+        now.emplace (t.id, t);
+        if (!p->confirmed.count (t.id))
+          gst_human_track_post (self, "track-started", t, p->frame, GST_BUFFER_PTS (buf));
+      }
+    }
+    for (const auto &[id, last] : p->confirmed)
+      if (!now.count (id))
+        gst_human_track_post (self, "track-ended", last, p->frame, GST_BUFFER_PTS (buf));
+    p->confirmed.swap (now);
+    gst_buffer_add_loco_track_meta (buf, p->meta_tracks.data (), p->meta_tracks.size ());
+
+    if (hold) {
+      p->tracker->hold_regions (p->hold);
+      /* An empty list is sent once, to release what was held. */
+      if (!p->hold.empty () || !p->sent_empty_hold) {
+        gst_pad_push_event (GST_BASE_TRANSFORM_SINK_PAD (trans),
+            loco_hold_regions_event_new (
+                p->hold, GST_VIDEO_INFO_WIDTH (&p->info), GST_VIDEO_INFO_HEIGHT (&p->info)));
+        p->sent_empty_hold = p->hold.empty ();
+      }
+    }
+    GST_LOG_OBJECT (
+        self, "frame %" G_GUINT64_FORMAT ": %zu tracks", p->frame, p->meta_tracks.size ());
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Tracking failed."), ("%s", e.what ()));
+    return GST_FLOW_ERROR;
+  }
+  p->frame++;
+  return GST_FLOW_OK;
+}

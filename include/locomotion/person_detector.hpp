@@ -1,0 +1,96 @@
+// Human hypotheses from foreground blobs, gated by the height and width a person would have at
+// that place on the ground (after Zhao & Nevatia CVPR 2001, the paper's ref. [12]).
+#pragma once
+
+#include "locomotion/background.hpp"
+#include "locomotion/camera.hpp"
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+namespace locomotion
+{
+
+// Gates and shape constants of the detector (metres in the world).
+struct DetectionParams {
+  // Accepted standing height of a person (the `min-height`, `max-height` properties).
+  double min_height_m = 1.5;
+  double max_height_m = 2.0;
+  // Added to both ends of the height gate: partial masks lose feet to shadows or hair to the
+  // background.
+  double height_tolerance_m = 0.1;
+  // Accepted image width of one person, converted to metres at the foot point (a walker's
+  // spread legs and swinging arms reach ~0.9 m side on; a running stride more).
+  double min_width_m = 0.2;
+  double max_width_m = 1.2;
+  // Head candidates in a blob closer than this are one person.
+  double min_separation_m = 0.4;
+  // A head candidate's contour must be this much higher than the highest contour between 0.7
+  // and 1 shoulder_half_width_m to each side: a head stands out above the shoulders, a car roof
+  // does not.
+  double head_rise_m = 0.12;
+  double shoulder_half_width_m = 0.25;
+  // Fraction of foreground pixels a person's box must hold (rejects sparse chance merges).
+  double min_fill = 0.25;
+};
+
+// One detected person in frame pixels and on the ground.
+struct PersonHypothesis {
+  cv::Rect box;                                     // frame pixels
+  cv::Point2d foot_px;                              // bottom of the person (its ground contact)
+  cv::Point2d head_px;                              // top of the head
+  Eigen::Vector2d ground = Eigen::Vector2d::Zero(); // foot point on the ground (metres)
+  double height_m = 0;
+  double width_m = 0;
+};
+
+// Image pixels per metre across the view (along the camera's x axis laid flat on the ground) at
+// a ground point: the scale at which a person's width is seen.
+double across_px_per_m(const Camera &camera, const Eigen::Vector3d &ground);
+
+// Fraction of a frame-pixel box that is foreground (255) in a mask mask_scale times coarser than
+// the frame; 0 for a box outside the mask.
+double foreground_fraction(const cv::Mat &mask, double mask_scale, const cv::Rect &frame_box);
+
+// Turns blobs into person hypotheses: merges fragments of one person, splits blobs that hold
+// several people side by side at their head candidates, and gates each by height and width.
+// Blobs touching the left or right image border are skipped (their width is unknown).
+class PersonDetector
+{
+public:
+  // Throws std::invalid_argument naming the first inconsistent setting.
+  explicit PersonDetector(const DetectionParams &params = {});
+
+  // mask: GRAY8, 255 foreground, in pixels mask_scale times coarser than the frame (1 = frame
+  // resolution); blobs: boxes in frame pixels; camera: in frame pixels. Writes the people found
+  // into people (buffer reused). Throws std::invalid_argument on a mask of another type or a
+  // size that does not match the camera image at that scale.
+  void detect(const cv::Mat &mask, double mask_scale, const std::vector<Blob> &blobs,
+              const Camera &camera, std::vector<PersonHypothesis> &people);
+
+  const DetectionParams &params() const { return params_; }
+
+private:
+  // Hypothesis of one upright person filling box with the head at column head_x (frame
+  // pixels); false if the foot does not see the ground.
+  bool measure(const Camera &camera, const cv::Rect &box, double head_x,
+               PersonHypothesis &out) const;
+  // Frame column of the middle of the foreground at the top of a box.
+  double top_centre_x(const cv::Rect &frame_box) const;
+  bool height_ok(double h) const;
+  bool plausible(const PersonHypothesis &p) const;
+  // Splits one wide box at its head candidates; appends the plausible people.
+  void split(const Camera &camera, const cv::Rect &box, std::vector<PersonHypothesis> &people);
+
+  DetectionParams params_;
+  // Per-frame view of the input and reused scratch buffers.
+  cv::Mat mask_;
+  double scale_ = 1;
+  std::vector<cv::Rect> fragments_;
+  std::vector<char> alone_ok_;
+  std::vector<int> top_, bottom_, heads_;
+};
+
+} // namespace locomotion

@@ -1,0 +1,136 @@
+// Multi-person tracking on the ground plane of a calibrated camera (the paper's Sec. 2 front
+// end, after its ref. [12]): detections from blobs, a constant-velocity Kalman filter per person,
+// global assignment per frame, and a track lifecycle.
+#pragma once
+
+#include "locomotion/background.hpp"
+#include "locomotion/camera.hpp"
+#include "locomotion/person_detector.hpp"
+#include "locomotion/tracker_assignment.hpp"
+#include "locomotion/tracker_kalman.hpp"
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include <vector>
+
+namespace locomotion
+{
+
+// Settings of the tracker; the GStreamer element exposes them as properties.
+struct TrackerParams {
+  // Height and width gates, head splitting and fragment merging (`min-height`, `max-height`).
+  DetectionParams detection;
+  // Kalman filter noise levels.
+  GroundKalmanNoise kalman;
+  // A detection may join a track if its squared Mahalanobis distance from the prediction is at
+  // most gate_chi2 (9.21: 99 % for 2 degrees of freedom) and it is at most gate_max_m metres
+  // from the predicted position (caps the gate of long-lost tracks).
+  double gate_chi2 = 9.21;
+  double gate_max_m = 1.5;
+  // `confirm-frames`: a tentative track is confirmed once matched in this many frames (its
+  // first included); it is dropped as soon as it misses tentative_drop_frames frames in a row.
+  int confirm_frames = 5;
+  int tentative_drop_frames = 2;
+  // `drop-frames`: a confirmed track that goes unmatched is lost; after this many consecutive
+  // unmatched frames it is removed. While lost its position is predicted.
+  int drop_frames = 30;
+  // An unmatched confirmed track whose box is still at least this fraction foreground stays
+  // confirmed and keeps its place (a person standing still whose blob merged with something).
+  double hold_fill = 0.5;
+  // Below this speed (m/s) a person is standing: the heading is kept.
+  double standing_speed_mps = 0.3;
+  // The height estimate is the running mean of the last height_frames measured heights
+  // (exponential once that many are seen).
+  int height_frames = 30;
+  // Hold regions are the confirmed tracks' boxes grown by this fraction of their size per side.
+  double hold_margin = 0.15;
+};
+
+// Lifecycle of a track.
+enum class TrackStatus { Tentative, Confirmed, Lost };
+
+// One tracked person: image measurements in frame pixels, the rest on the ground (metres).
+struct Track {
+  int id = 0; // unique in the tracker's lifetime, from 1
+  TrackStatus status = TrackStatus::Tentative;
+  cv::Rect box;        // last detected box, or the predicted one while lost
+  cv::Point2d foot_px; // projection of the ground position
+  cv::Point2d head_px; // projection of the head top (ground position + height)
+  Eigen::Vector2d ground = Eigen::Vector2d::Zero();   // filtered foot position
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero(); // m/s on the ground
+  double height_m = 0;                                // smoothed
+  double width_m = 0;                                 // smoothed, as the box's width
+  double speed_mps = 0;
+  // Direction of motion, radians from +X towards +Y, in (-π, π]; kept while standing; 0 until
+  // the person has first moved faster than standing_speed_mps.
+  double heading = 0;
+  bool heading_known = false;
+  // Exponential average (factor 0.2 per frame) of whether the track was matched, in [0, 1].
+  double confidence = 0;
+  double first_seen = 0, last_seen = 0; // frame times (s) of the first and last detection
+  int age = 0;                          // frames since the track was created
+  int hits = 0;                         // frames with a matched detection
+  int misses = 0;                       // consecutive frames without one
+};
+
+// Tracks people from per-frame foreground masks and blobs. Not thread-safe; one per stream.
+class PersonTracker
+{
+public:
+  // Throws std::invalid_argument naming the first inconsistent setting.
+  PersonTracker(const Camera &camera, const TrackerParams &params = {});
+
+  // One frame: mask GRAY8 (255 foreground) mask_scale times coarser than the frame (1 = frame
+  // resolution), blobs in frame pixels, the frame time in seconds (strictly increasing).
+  // Throws std::invalid_argument on a bad mask or a time that does not increase.
+  void update(const cv::Mat &mask, double mask_scale, const std::vector<Blob> &blobs,
+              double t_seconds);
+
+  // Live tracks (tentative, confirmed and lost), oldest first.
+  const std::vector<Track> &tracks() const { return tracks_; }
+  // The person hypotheses of the last frame (for drawing and debugging).
+  const std::vector<PersonHypothesis> &detections() const { return detections_; }
+  // Frame-pixel boxes (clipped to the frame) that the background model must not learn: the
+  // confirmed tracks' boxes grown by hold_margin. Feed them to BackgroundSubtractor's held
+  // apply, scaled to its pixels.
+  std::vector<cv::Rect> hold_regions() const;
+  // As above, into a reused vector.
+  void hold_regions(std::vector<cv::Rect> &out) const;
+
+  // Forgets all tracks (e.g. after a seek); ids keep counting.
+  void reset();
+
+  const TrackerParams &params() const { return params_; }
+  const Camera &camera() const { return camera_; }
+
+private:
+  // A track with its filter and whether it was detected this frame.
+  struct Entry {
+    Track track;
+    GroundKalman filter;
+    bool detected = false;
+  };
+  void predict_all(double dt);
+  void associate();
+  void apply_match(Entry &e, const PersonHypothesis &d, double t);
+  void apply_miss(Entry &e, const cv::Mat &mask, double mask_scale);
+  // Updates the track's ground, image and motion fields from its filter.
+  void refresh(Entry &e) const;
+
+  Camera camera_;
+  TrackerParams params_;
+  PersonDetector detector_;
+  AssignmentSolver solver_;
+  std::vector<Entry> entries_;
+  std::vector<Track> tracks_;
+  std::vector<PersonHypothesis> detections_;
+  std::vector<double> cost_;
+  std::vector<int> match_;
+  std::vector<char> used_;
+  double last_t_ = 0;
+  bool started_ = false;
+  int next_id_ = 1;
+};
+
+} // namespace locomotion

@@ -1,0 +1,138 @@
+#include "locomotion/synth_truth.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include <cmath>
+#include <fstream>
+#include <stdexcept>
+
+namespace locomotion
+{
+
+namespace
+{
+
+using nlohmann::json;
+
+// Rounds to 1 / per_unit steps (100: 0.01); dividing by the integer factor gives the double
+// nearest the decimal, so the text prints short ("0.1745", not "0.17450000000000002").
+double rounded(double x, double per_unit)
+{
+  return std::round(x * per_unit) / per_unit;
+}
+
+[[noreturn]] void fail(const std::string &source, int line, const std::string &what)
+{
+  throw std::runtime_error(source + ":" + std::to_string(line) + ": " + what);
+}
+
+double get_number(const json &obj, const char *key, const std::string &source, int line)
+{
+  if (!obj.contains(key) || !obj[key].is_number())
+    fail(source, line, std::string("key \"") + key + "\" missing or not a number");
+  return obj[key].get<double>();
+}
+
+} // namespace
+
+std::string truth_json_line(const TruthFrame &f)
+{
+  // Insertion order, so lines read in the design's key order.
+  using ojson = nlohmann::ordered_json;
+  ojson tracks = ojson::array();
+  for (const TruthTrack &t : f.tracks) {
+    ojson joints = ojson::array();
+    for (const cv::Point2d &p : t.joints2d)
+      joints.push_back({rounded(p.x, 100), rounded(p.y, 100)});
+    ojson tr;
+    tr["id"] = t.id;
+    tr["bbox"] = {t.bbox.x, t.bbox.y, t.bbox.width, t.bbox.height};
+    tr["ground"] = {rounded(t.ground.x(), 1000), rounded(t.ground.y(), 1000)};
+    tr["height"] = rounded(t.height, 1000);
+    tr["speed"] = rounded(t.speed, 1000);
+    tr["heading"] = rounded(t.heading, 10000);
+    tr["mode"] = mode_name(t.mode);
+    tr["phase"] = t.phase;
+    tr["state"] = t.state;
+    tr["confidence"] = t.confidence;
+    tr["phi"] = rounded(t.phi, 10000);
+    tr["joints2d"] = joints;
+    tr["visible"] = rounded(t.visible, 1000);
+    tracks.push_back(tr);
+  }
+  ojson line;
+  line["frame"] = f.frame;
+  line["pts"] = f.pts ? ojson(*f.pts) : ojson(nullptr);
+  line["tracks"] = tracks;
+  return line.dump();
+}
+
+TruthFrame parse_truth_line(const std::string &text, const std::string &source, int line)
+{
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error &e) {
+    fail(source, line, std::string("not valid JSON: ") + e.what());
+  }
+  TruthFrame f;
+  if (!j.is_object() || !j.contains("frame") || !j["frame"].is_number_integer())
+    fail(source, line, "key \"frame\" missing or not an integer");
+  f.frame = j["frame"].get<int>();
+  if (j.contains("pts") && j["pts"].is_number_integer())
+    f.pts = j["pts"].get<std::int64_t>();
+  if (!j.contains("tracks") || !j["tracks"].is_array())
+    fail(source, line, "key \"tracks\" missing or not a list");
+  for (const json &t : j["tracks"]) {
+    TruthTrack tr;
+    tr.id = int(get_number(t, "id", source, line));
+    const json &b = t.value("bbox", json());
+    if (!b.is_array() || b.size() != 4)
+      fail(source, line, "key \"bbox\" must be [x, y, w, h]");
+    tr.bbox = cv::Rect(b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>());
+    const json &g = t.value("ground", json());
+    if (!g.is_array() || g.size() != 2)
+      fail(source, line, "key \"ground\" must be [x, y]");
+    tr.ground = {g[0].get<double>(), g[1].get<double>()};
+    tr.height = get_number(t, "height", source, line);
+    tr.speed = get_number(t, "speed", source, line);
+    tr.heading = get_number(t, "heading", source, line);
+    if (!t.contains("mode") || !t["mode"].is_string())
+      fail(source, line, "key \"mode\" missing or not a string");
+    try {
+      tr.mode = mode_from_name(t["mode"].get<std::string>().c_str());
+    } catch (const std::invalid_argument &e) {
+      fail(source, line, e.what());
+    }
+    tr.phase = int(get_number(t, "phase", source, line));
+    tr.state = int(get_number(t, "state", source, line));
+    tr.confidence = get_number(t, "confidence", source, line);
+    tr.phi = t.value("phi", 0.0);
+    tr.visible = t.value("visible", 1.0);
+    if (t.contains("joints2d")) {
+      const json &js = t["joints2d"];
+      if (!js.is_array() || js.size() != size_t(kJointCount))
+        fail(source, line,
+             "key \"joints2d\" must list " + std::to_string(kJointCount) + " [x, y] points");
+      for (size_t i = 0; i < js.size(); ++i)
+        tr.joints2d[i] = {js[i][0].get<double>(), js[i][1].get<double>()};
+    }
+    f.tracks.push_back(tr);
+  }
+  return f;
+}
+
+std::vector<TruthFrame> read_truth(const std::string &path)
+{
+  std::ifstream in(path);
+  if (!in)
+    throw std::runtime_error(path + ": cannot open the JSON Lines file");
+  std::vector<TruthFrame> frames;
+  std::string text;
+  for (int line = 1; std::getline(in, text); ++line)
+    if (!text.empty())
+      frames.push_back(parse_truth_line(text, path, line));
+  return frames;
+}
+
+} // namespace locomotion

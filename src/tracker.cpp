@@ -1,0 +1,211 @@
+#include "locomotion/tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <stdexcept>
+#include <string>
+
+namespace locomotion
+{
+
+namespace
+{
+
+void check(bool ok, const std::string &what)
+{
+  if (!ok)
+    throw std::invalid_argument("person tracker: " + what);
+}
+
+constexpr double kConfidenceRate = 0.2;
+
+} // namespace
+
+PersonTracker::PersonTracker(const Camera &camera, const TrackerParams &p)
+    : camera_(camera), params_(p), detector_(p.detection)
+{
+  check(p.gate_chi2 > 0 && std::isfinite(p.gate_chi2), "gate_chi2 must be a positive number");
+  check(p.gate_max_m > 0, "gate_max_m must be positive (metres)");
+  check(p.confirm_frames >= 1, "confirm-frames must be at least 1");
+  check(p.tentative_drop_frames >= 1, "tentative_drop_frames must be at least 1");
+  check(p.drop_frames >= 1, "drop-frames must be at least 1");
+  check(p.hold_fill > 0 && p.hold_fill <= 1, "hold_fill must be within (0, 1]");
+  check(p.standing_speed_mps >= 0, "standing_speed_mps must not be negative");
+  check(p.height_frames >= 1, "height_frames must be at least 1");
+  check(p.hold_margin >= 0, "hold_margin must not be negative");
+  // Fails now rather than at the first track if a noise level is bad.
+  GroundKalman probe(Eigen::Vector2d::Zero(), p.kalman);
+}
+
+void PersonTracker::reset()
+{
+  entries_.clear();
+  tracks_.clear();
+  detections_.clear();
+  started_ = false;
+}
+
+void PersonTracker::update(const cv::Mat &mask, double mask_scale, const std::vector<Blob> &blobs,
+                           double t)
+{
+  check(std::isfinite(t), "frame time is not a finite number");
+  check(!started_ || t > last_t_, "frame time " + std::to_string(t) +
+                                      " s does not increase (last " + std::to_string(last_t_) +
+                                      " s); call reset() after a seek");
+  detector_.detect(mask, mask_scale, blobs, camera_, detections_);
+  predict_all(started_ ? t - last_t_ : 0.0);
+  associate();
+
+  used_.assign(detections_.size(), 0);
+  for (size_t i = 0; i < entries_.size(); ++i) {
+    if (match_[i] >= 0) {
+      used_[match_[i]] = 1;
+      apply_match(entries_[i], detections_[match_[i]], t);
+    } else {
+      apply_miss(entries_[i], mask, mask_scale);
+    }
+  }
+  entries_.erase(std::remove_if(entries_.begin(), entries_.end(),
+                                [&](const Entry &e) {
+                                  const Track &k = e.track;
+                                  return (k.status == TrackStatus::Tentative &&
+                                          k.misses >= params_.tentative_drop_frames) ||
+                                         (k.status == TrackStatus::Lost &&
+                                          k.misses >= params_.drop_frames);
+                                }),
+                 entries_.end());
+  for (size_t j = 0; j < detections_.size(); ++j) {
+    if (used_[j])
+      continue;
+    const PersonHypothesis &d = detections_[j];
+    Entry e{Track{}, GroundKalman(d.ground, params_.kalman), false};
+    e.track.id = next_id_++;
+    e.track.first_seen = t;
+    e.track.height_m = d.height_m;
+    e.track.width_m = d.width_m;
+    apply_match(e, d, t); // counts the first hit; the filter already starts at d
+    entries_.push_back(std::move(e));
+  }
+
+  tracks_.clear();
+  for (Entry &e : entries_) {
+    refresh(e);
+    tracks_.push_back(e.track);
+  }
+  last_t_ = t;
+  started_ = true;
+}
+
+void PersonTracker::predict_all(double dt)
+{
+  for (Entry &e : entries_) {
+    e.filter.predict(dt);
+    e.detected = false;
+    ++e.track.age;
+  }
+}
+
+void PersonTracker::associate()
+{
+  const int rows = static_cast<int>(entries_.size()), cols = static_cast<int>(detections_.size());
+  cost_.resize(static_cast<size_t>(rows) * cols);
+  const double gate_max2 = params_.gate_max_m * params_.gate_max_m;
+  for (int i = 0; i < rows; ++i) {
+    const GroundKalman &f = entries_[i].filter;
+    const Eigen::Vector2d predicted = f.position();
+    for (int j = 0; j < cols; ++j) {
+      const Eigen::Vector2d &z = detections_[j].ground;
+      const double d2 = f.mahalanobis2(z);
+      const bool gated = (z - predicted).squaredNorm() > gate_max2 || d2 > params_.gate_chi2;
+      cost_[static_cast<size_t>(i) * cols + j] =
+          gated ? std::numeric_limits<double>::infinity() : d2;
+    }
+  }
+  solver_.solve(cost_, rows, cols, params_.gate_chi2, match_);
+}
+
+void PersonTracker::apply_match(Entry &e, const PersonHypothesis &d, double t)
+{
+  Track &k = e.track;
+  if (k.hits > 0) // a new track starts at its detection already
+    e.filter.correct(d.ground);
+  ++k.hits;
+  k.misses = 0;
+  k.last_seen = t;
+  k.box = d.box;
+  e.detected = true;
+  // Running mean of the first height_frames measurements, exponential after that.
+  const double n = std::min(k.hits, params_.height_frames);
+  k.height_m += (d.height_m - k.height_m) / n;
+  k.width_m += (d.width_m - k.width_m) / n;
+  k.confidence += kConfidenceRate * (1 - k.confidence);
+  if ((k.status == TrackStatus::Tentative && k.hits >= params_.confirm_frames) ||
+      k.status == TrackStatus::Lost)
+    k.status = TrackStatus::Confirmed;
+}
+
+void PersonTracker::apply_miss(Entry &e, const cv::Mat &mask, double mask_scale)
+{
+  Track &k = e.track;
+  k.confidence *= 1 - kConfidenceRate;
+  // A confirmed person whose predicted box is still foreground has not gone (standing, or merged
+  // with something in the mask): keep it confirmed so that its region stays held.
+  if (k.status == TrackStatus::Confirmed) {
+    refresh(e);
+    if (foreground_fraction(mask, mask_scale, k.box) >= params_.hold_fill)
+      return;
+    k.status = TrackStatus::Lost;
+  }
+  ++k.misses;
+}
+
+void PersonTracker::refresh(Entry &e) const
+{
+  Track &k = e.track;
+  k.ground = e.filter.position();
+  k.velocity = e.filter.velocity();
+  k.speed_mps = k.velocity.norm();
+  if (k.speed_mps >= params_.standing_speed_mps && k.speed_mps > 0) {
+    k.heading = std::atan2(k.velocity.y(), k.velocity.x());
+    k.heading_known = true;
+  }
+  const Eigen::Vector3d foot(k.ground.x(), k.ground.y(), 0.0);
+  k.foot_px = camera_.project(foot);
+  k.head_px = camera_.project(foot + Eigen::Vector3d(0, 0, k.height_m));
+  if (e.detected)
+    return;
+  // Not seen this frame: the box of the predicted person, upright at its ground position.
+  const double half_w = 0.5 * k.width_m * across_px_per_m(camera_, foot);
+  const double x0 = k.foot_px.x - half_w, x1 = k.foot_px.x + half_w;
+  const double y0 = k.head_px.y + 0.5, y1 = k.foot_px.y + 0.5; // outer pixel edges
+  if (std::isfinite(x0) && std::isfinite(x1) && std::isfinite(y0) && std::isfinite(y1))
+    k.box = cv::Rect(
+        cv::Point(static_cast<int>(std::lround(x0 + 0.5)), static_cast<int>(std::lround(y0))),
+        cv::Point(static_cast<int>(std::lround(x1 + 0.5)), static_cast<int>(std::lround(y1))));
+}
+
+std::vector<cv::Rect> PersonTracker::hold_regions() const
+{
+  std::vector<cv::Rect> out;
+  hold_regions(out);
+  return out;
+}
+
+void PersonTracker::hold_regions(std::vector<cv::Rect> &out) const
+{
+  out.clear();
+  const cv::Rect whole(cv::Point(0, 0), camera_.image_size());
+  for (const Track &k : tracks_) {
+    if (k.status != TrackStatus::Confirmed)
+      continue;
+    const int mx = static_cast<int>(std::ceil(params_.hold_margin * k.box.width));
+    const int my = static_cast<int>(std::ceil(params_.hold_margin * k.box.height));
+    const cv::Rect r =
+        cv::Rect(k.box.x - mx, k.box.y - my, k.box.width + 2 * mx, k.box.height + 2 * my) & whole;
+    if (!r.empty())
+      out.push_back(r);
+  }
+}
+
+} // namespace locomotion

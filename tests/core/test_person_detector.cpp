@@ -1,0 +1,140 @@
+// Person hypotheses from synthetic masks of people and other objects seen by a known camera.
+#include "locomotion/person_detector.hpp"
+
+#include "tracker_scene.hpp"
+
+#include <gtest/gtest.h>
+
+using namespace locomotion;
+using tracker_scene::Scene;
+
+namespace
+{
+
+std::vector<PersonHypothesis> detect(Scene &scene, const DetectionParams &p = {})
+{
+  PersonDetector detector(p);
+  std::vector<PersonHypothesis> people;
+  detector.detect(scene.mask, scene.scale, scene.blobs(), scene.camera, people);
+  return people;
+}
+
+} // namespace
+
+class DetectorAtScale : public ::testing::TestWithParam<double>
+{
+};
+
+TEST_P(DetectorAtScale, OnePersonHasTheTrueHeightAndPlace)
+{
+  const Camera cam = tracker_scene::test_camera();
+  for (const Eigen::Vector2d &truth : {Eigen::Vector2d(0, 8), Eigen::Vector2d(-2.5, 6),
+                                       Eigen::Vector2d(3, 11), Eigen::Vector2d(1, 5)}) {
+    Scene scene(cam, GetParam());
+    scene.person(truth.x(), truth.y(), 1.75);
+    const auto people = detect(scene);
+    ASSERT_EQ(people.size(), 1u) << "person at " << truth.transpose();
+    EXPECT_NEAR(people[0].height_m, 1.75, 0.05) << "person at " << truth.transpose();
+    EXPECT_LT((people[0].ground - truth).norm(), 0.1) << "person at " << truth.transpose();
+    EXPECT_NEAR(people[0].width_m, 0.45, 0.1);
+  }
+}
+
+TEST_P(DetectorAtScale, TwoPeopleSideBySideInOneBlobAreSplit)
+{
+  const Camera cam = tracker_scene::test_camera();
+  Scene scene(cam, GetParam());
+  // 0.42 m apart, centre to centre: their 0.45 m wide bodies touch and make one blob.
+  scene.person(0.0, 8, 1.70);
+  scene.person(0.42, 8, 1.82);
+  ASSERT_EQ(scene.blobs().size(), 1u);
+  auto people = detect(scene);
+  ASSERT_EQ(people.size(), 2u);
+  std::sort(people.begin(), people.end(),
+            [](const auto &a, const auto &b) { return a.ground.x() < b.ground.x(); });
+  EXPECT_NEAR(people[0].height_m, 1.70, 0.05);
+  EXPECT_NEAR(people[1].height_m, 1.82, 0.05);
+  EXPECT_NEAR(people[0].ground.x(), 0.0, 0.1);
+  EXPECT_NEAR(people[1].ground.x(), 0.42, 0.1);
+  EXPECT_NEAR(people[0].ground.y(), 8.0, 0.1);
+  EXPECT_NEAR(people[1].ground.y(), 8.0, 0.1);
+}
+
+TEST_P(DetectorAtScale, ThreePeopleInARowAreSplit)
+{
+  const Camera cam = tracker_scene::test_camera();
+  Scene scene(cam, GetParam());
+  for (double x : {-0.5, -0.05, 0.4})
+    scene.person(x, 7, 1.75);
+  ASSERT_EQ(scene.blobs().size(), 1u);
+  EXPECT_EQ(detect(scene).size(), 3u);
+}
+
+TEST_P(DetectorAtScale, AFragmentedPersonIsOne)
+{
+  const Camera cam = tracker_scene::test_camera();
+  Scene scene(cam, GetParam());
+  scene.person(1.0, 9, 1.75, /*gap_z=*/0.9); // legs cut from the torso
+  ASSERT_EQ(scene.blobs().size(), 2u);
+  const auto people = detect(scene);
+  ASSERT_EQ(people.size(), 1u);
+  EXPECT_NEAR(people[0].height_m, 1.75, 0.05);
+  EXPECT_LT((people[0].ground - Eigen::Vector2d(1.0, 9)).norm(), 0.1);
+}
+
+INSTANTIATE_TEST_SUITE_P(MaskScales, DetectorAtScale, ::testing::Values(1.0, 2.0));
+
+TEST(PersonDetector, ObjectsOfImpossibleSizeAreNotPeople)
+{
+  const Camera cam = tracker_scene::test_camera();
+  struct Case {
+    const char *what;
+    double x0, x1, y, z0, z1;
+  };
+  for (const Case &c : {Case{"car", -2, 2.2, 8, 0, 1.5}, Case{"dog", 0, 0.7, 7, 0, 0.6},
+                        Case{"bird", 0, 0.25, 8, 2.5, 2.7}, Case{"lorry", -1, 1.5, 10, 0, 3.2},
+                        Case{"pole", 1, 1.2, 9, 0, 3.0}}) {
+    Scene scene(cam, 1);
+    scene.quad(c.x0, c.x1, c.y, c.z0, c.z1);
+    ASSERT_EQ(scene.blobs().size(), 1u) << c.what;
+    EXPECT_TRUE(detect(scene).empty()) << c.what;
+  }
+  // A car next to a person: the person is still found, the car is not.
+  Scene scene(cam, 1);
+  scene.quad(-3, 0.4, 8, 0, 1.45);
+  scene.person(0.55, 8);
+  ASSERT_EQ(scene.blobs().size(), 1u);
+  const auto people = detect(scene);
+  ASSERT_EQ(people.size(), 1u) << "person beside a car";
+  EXPECT_NEAR(people[0].height_m, 1.75, 0.05);
+}
+
+TEST(PersonDetector, HeightGateFollowsTheParameters)
+{
+  const Camera cam = tracker_scene::test_camera();
+  Scene scene(cam, 1);
+  scene.person(0, 8, 1.2); // a child
+  EXPECT_TRUE(detect(scene).empty());
+  DetectionParams p;
+  p.min_height_m = 1.0;
+  EXPECT_EQ(detect(scene, p).size(), 1u);
+}
+
+TEST(PersonDetector, RejectsBadInput)
+{
+  const Camera cam = tracker_scene::test_camera();
+  PersonDetector d;
+  std::vector<PersonHypothesis> out;
+  EXPECT_THROW(d.detect(cv::Mat(), 1, {}, cam, out), std::invalid_argument);
+  EXPECT_THROW(d.detect(cv::Mat::zeros(480, 640, CV_8UC3), 1, {}, cam, out), std::invalid_argument);
+  // A half-size mask given as full size.
+  EXPECT_THROW(d.detect(cv::Mat::zeros(240, 320, CV_8U), 1, {}, cam, out), std::invalid_argument);
+  EXPECT_NO_THROW(d.detect(cv::Mat::zeros(240, 320, CV_8U), 2, {}, cam, out));
+  EXPECT_THROW(d.detect(cv::Mat::zeros(480, 640, CV_8U), 0, {}, cam, out), std::invalid_argument);
+  DetectionParams p;
+  p.min_height_m = 2.1;
+  EXPECT_THROW(PersonDetector{p}, std::invalid_argument);
+  p = {};
+  p.min_fill = 1.5;
+  EXPECT_THROW(PersonDetector{p}, std::invalid_argument);
+}

@@ -1,0 +1,222 @@
+// humantrack in GstHarness: a person of known height and speed drawn into mask metas through a
+// known camera.
+#include "loco_test_utils.hpp"
+
+#include <gst/check/gstharness.h>
+#include <gst/locomotion/locomotion.h>
+#include <gtest/gtest.h>
+#include <locomotion/camera.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+using namespace loco_test;
+
+namespace
+{
+
+constexpr int kW = 640, kH = 480;
+
+std::string default_camera()
+{
+  const char *src = std::getenv("LOCOMOTION_SOURCE_DIR");
+  return std::string(src ? src : ".") + "/examples/cameras/default.yml";
+}
+
+// A frame whose mask holds one upright person, 1.75 m tall and 0.5 m wide, standing at ground
+// (gx, gy) as the camera sees them; pts = index × pts_step.
+GstBuffer *person_frame(const locomotion::Camera &cam, double gx, double gy, int index,
+                        GstClockTime pts_step, bool with_mask = true)
+{
+  GstBuffer *buf = gst_buffer_new_allocate(nullptr, kW * kH * 4, nullptr);
+  GST_BUFFER_PTS(buf) = index * pts_step;
+  GST_BUFFER_DURATION(buf) = pts_step;
+  if (!with_mask)
+    return buf;
+  const cv::Point2d foot = cam.project({gx, gy, 0}), head = cam.project({gx, gy, 1.75});
+  const cv::Point2d left = cam.project({gx - 0.25, gy, 0}), right = cam.project({gx + 0.25, gy, 0});
+  const cv::Rect box(cv::Point(int(std::lround(left.x)), int(std::lround(head.y))),
+                     cv::Point(int(std::lround(right.x)), int(std::lround(foot.y))));
+  GstBuffer *mask = gst_buffer_new_allocate(nullptr, kW * kH, nullptr);
+  GstMapInfo map;
+  gst_buffer_map(mask, &map, GST_MAP_WRITE);
+  cv::Mat m(kH, kW, CV_8UC1, map.data);
+  m.setTo(0);
+  // An ellipse-ish silhouette: full box minus the corners, as a person's mask is.
+  cv::ellipse(m,
+              cv::RotatedRect(cv::Point2f(box.x + box.width / 2.0f, box.y + box.height / 2.0f),
+                              cv::Size2f(box.width, box.height), 0),
+              cv::Scalar(255), cv::FILLED);
+  const int area = cv::countNonZero(m);
+  gst_buffer_unmap(mask, &map);
+  GstLocoMaskMeta *mm = gst_buffer_add_loco_mask_meta(buf, mask, kW, kH, kW, kW, kH);
+  GstLocoBlob blob = {box.x,
+                      box.y,
+                      box.width,
+                      box.height,
+                      guint(area),
+                      float(box.x + box.width / 2.0),
+                      float(box.y + box.height / 2.0)};
+  gst_loco_mask_meta_set_blobs(mm, &blob, 1);
+  gst_buffer_unref(mask);
+  return buf;
+}
+
+struct PipelineRun {
+  GstHarness *h;
+  GstBus *bus;
+  explicit PipelineRun(const std::string &launch)
+      : h(gst_harness_new_parse(launch.c_str())), bus(gst_bus_new())
+  {
+    gst_element_set_bus(h->element, bus);
+    gst_harness_set_src_caps_str(h, "video/x-raw,format=BGRx,width=640,height=480,framerate=10/1");
+  }
+  ~PipelineRun()
+  {
+    gst_element_set_bus(h->element, nullptr);
+    gst_object_unref(bus);
+    gst_harness_teardown(h);
+  }
+  int count_messages(const char *name)
+  {
+    int n = 0;
+    while (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ELEMENT)) {
+      if (gst_structure_has_name(gst_message_get_structure(m), name))
+        ++n;
+      gst_message_unref(m);
+    }
+    return n;
+  }
+};
+
+// Walks one person along +X at `speed` m/s as captured at capture_fps, with buffers stamped at
+// 10 fps; returns the last track meta's track (asserting there is exactly one confirmed).
+GstLocoTrack walk(PipelineRun &run, double speed, double capture_fps, int frames)
+{
+  const locomotion::Camera cam = locomotion::Camera::load(default_camera());
+  GstLocoTrack last{};
+  for (int i = 0; i < frames; ++i) {
+    const double x = -1.5 + speed * i / capture_fps;
+    GstBuffer *out =
+        gst_harness_push_and_pull(run.h, person_frame(cam, x, 9.0, i, GST_SECOND / 10));
+    EXPECT_NE(out, nullptr);
+    if (!out)
+      return last;
+    GstLocoTrackMeta *tm = gst_buffer_get_loco_track_meta(out);
+    EXPECT_NE(tm, nullptr);
+    if (tm && tm->n_tracks == 1)
+      last = tm->tracks[0];
+    gst_buffer_unref(out);
+  }
+  return last;
+}
+
+} // namespace
+
+TEST(HumanTrack, WalkingPersonGetsOneConfirmedTrack)
+{
+  PipelineRun run("humantrack camera=" + default_camera());
+  const GstLocoTrack t = walk(run, 1.3, 10, 40);
+  EXPECT_EQ(t.status, GST_LOCO_TRACK_CONFIRMED);
+  EXPECT_NEAR(t.speed, 1.3, 0.15);
+  EXPECT_NEAR(t.heading, 0.0, 0.15);
+  EXPECT_NEAR(t.height, 1.75, 0.1);
+  EXPECT_NEAR(t.ground_y, 9.0, 0.3);
+  EXPECT_NEAR(t.ground_x, -1.5 + 1.3 * 39 / 10.0, 0.3);
+  // The box is in frame pixels around the person.
+  EXPECT_GT(t.h, 50);
+  EXPECT_GT(t.foot_y, t.head_y);
+  EXPECT_EQ(run.count_messages("track-started"), 1);
+}
+
+TEST(HumanTrack, StatedFrameRateOverridesTheTimestamps)
+{
+  // Captured at 7 fps, stamped at 10 fps (as vtest.avi): speeds come out 10/7 too high unless
+  // the true rate is given.
+  {
+    PipelineRun naive("humantrack camera=" + default_camera());
+    const GstLocoTrack t = walk(naive, 1.2, 7, 40);
+    EXPECT_NEAR(t.speed, 1.2 * 10 / 7, 0.15);
+  }
+  PipelineRun told("humantrack framerate=7/1 camera=" + default_camera());
+  const GstLocoTrack t = walk(told, 1.2, 7, 40);
+  EXPECT_NEAR(t.speed, 1.2, 0.15);
+}
+
+TEST(HumanTrack, HoldRegionsGoUpstream)
+{
+  PipelineRun run("humantrack camera=" + default_camera());
+  const GstLocoTrack t = walk(run, 1.0, 10, 20);
+  ASSERT_EQ(t.status, GST_LOCO_TRACK_CONFIRMED);
+  bool found = false;
+  int x = 0, w = 0;
+  // One event per frame: the last one holds the person where the last meta put them.
+  while (GstEvent *e = gst_harness_try_pull_upstream_event(run.h)) {
+    const GstStructure *s = gst_event_get_structure(e);
+    if (GST_EVENT_TYPE(e) == GST_EVENT_CUSTOM_UPSTREAM && s &&
+        gst_structure_has_name(s, "locomotion-hold-regions")) {
+      const GValue *rects = gst_structure_get_value(s, "rects");
+      found = gst_value_array_get_size(rects) == 4;
+      if (found) {
+        x = g_value_get_int(gst_value_array_get_value(rects, 0));
+        w = g_value_get_int(gst_value_array_get_value(rects, 2));
+      }
+    }
+    gst_event_unref(e);
+  }
+  // The held box covers the person.
+  EXPECT_LE(x, t.x + 1);
+  EXPECT_GE(x + w, t.x + t.w - 1);
+  EXPECT_TRUE(found);
+}
+
+TEST(HumanTrack, WithoutMaskItWarnsOnceAndPassesFramesOn)
+{
+  PipelineRun run("humantrack camera=" + default_camera());
+  const locomotion::Camera cam = locomotion::Camera::load(default_camera());
+  for (int i = 0; i < 3; ++i) {
+    GstBuffer *out =
+        gst_harness_push_and_pull(run.h, person_frame(cam, 0, 9, i, GST_SECOND / 10, false));
+    ASSERT_NE(out, nullptr);
+    EXPECT_EQ(gst_buffer_get_loco_track_meta(out), nullptr);
+    gst_buffer_unref(out);
+  }
+  int warnings = 0;
+  while (GstMessage *m = gst_bus_pop_filtered(run.bus, GST_MESSAGE_WARNING)) {
+    GError *err = nullptr;
+    gchar *dbg = nullptr;
+    gst_message_parse_warning(m, &err, &dbg);
+    EXPECT_NE(std::string(dbg).find("bgsub"), std::string::npos) << dbg;
+    g_error_free(err);
+    g_free(dbg);
+    gst_message_unref(m);
+    ++warnings;
+  }
+  EXPECT_EQ(warnings, 1);
+}
+
+TEST(HumanTrack, MissingCameraFileIsAClearErrorAtStart)
+{
+  GstElement *e = gst_element_factory_make("humantrack", nullptr);
+  ASSERT_NE(e, nullptr);
+  g_object_set(e, "camera", "/nonexistent/camera.yml", nullptr);
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(e, bus);
+  EXPECT_EQ(gst_element_set_state(e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+  GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  ASSERT_NE(m, nullptr);
+  GError *err = nullptr;
+  gchar *dbg = nullptr;
+  gst_message_parse_error(m, &err, &dbg);
+  EXPECT_NE(std::string(err->message).find("/nonexistent/camera.yml"), std::string::npos)
+      << err->message;
+  g_error_free(err);
+  g_free(dbg);
+  gst_message_unref(m);
+  gst_element_set_state(e, GST_STATE_NULL);
+  gst_element_set_bus(e, nullptr);
+  gst_object_unref(bus);
+  gst_object_unref(e);
+}
