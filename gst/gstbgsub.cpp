@@ -17,6 +17,10 @@
  *
  * The model restarts when the caps change (a new resolution or format) and on a flushing seek.
  *
+ * When `humantrack` follows, it tells bgsub (by an upstream event) where the people it tracks
+ * are, and bgsub does not learn those regions into the background: a person who stops stays
+ * foreground for as long as they stand, instead of fading into the background within seconds.
+ *
  * ## Example launch line
  * |[
  * gst-launch-1.0 filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! decodebin ! \
@@ -31,6 +35,7 @@
 #endif
 
 #include "gstbgsub.h"
+#include "gstlocoevents.h"
 #include "gstlocoframe.h"
 
 #include <gst/locomotion/locomotion.h>
@@ -99,6 +104,11 @@ struct GstBgSubPrivate {
   std::vector<locomotion::Blob> blobs;
   std::vector<GstLocoBlob> meta_blobs;
   cv::Mat show_scratch;
+  /* Where humantrack downstream says people are (frame pixels of hold_size frames), under the
+   * object lock; and their copy in processed pixels for the streaming thread. */
+  std::vector<cv::Rect> hold;
+  cv::Size hold_size;
+  std::vector<cv::Rect> held_work;
 };
 
 struct _GstBgSub {
@@ -136,6 +146,7 @@ static void gst_bg_sub_get_property (
 static void gst_bg_sub_finalize (GObject *object);
 static gboolean gst_bg_sub_stop (GstBaseTransform *trans);
 static gboolean gst_bg_sub_sink_event (GstBaseTransform *trans, GstEvent *event);
+static gboolean gst_bg_sub_src_event (GstBaseTransform *trans, GstEvent *event);
 static gboolean gst_bg_sub_set_info (GstVideoFilter *filter, GstCaps *incaps, GstVideoInfo *in_info,
     GstCaps *outcaps, GstVideoInfo *out_info);
 static GstFlowReturn gst_bg_sub_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame);
@@ -257,6 +268,7 @@ gst_bg_sub_class_init (GstBgSubClass *klass)
 
   trans_class->stop = GST_DEBUG_FUNCPTR (gst_bg_sub_stop);
   trans_class->sink_event = GST_DEBUG_FUNCPTR (gst_bg_sub_sink_event);
+  trans_class->src_event = GST_DEBUG_FUNCPTR (gst_bg_sub_src_event);
   /* Always in place, never passthrough: the meta is added to the buffer. */
   trans_class->passthrough_on_same_caps = FALSE;
   filter_class->set_info = GST_DEBUG_FUNCPTR (gst_bg_sub_set_info);
@@ -392,6 +404,8 @@ gst_bg_sub_stop (GstBaseTransform *trans)
 {
   GstBgSub *self = GST_BG_SUB (trans);
   self->priv->model.reset ();
+  self->priv->hold.clear ();
+  self->priv->hold_size = cv::Size ();
   gst_bg_sub_release_pool (self->priv);
   return TRUE;
 }
@@ -407,6 +421,25 @@ gst_bg_sub_sink_event (GstBaseTransform *trans, GstEvent *event)
     GST_OBJECT_UNLOCK (self);
   }
   return GST_BASE_TRANSFORM_CLASS (parent_class)->sink_event (trans, event);
+}
+
+/* humantrack's list of people not to learn into the background; kept until the next one. */
+static gboolean
+gst_bg_sub_src_event (GstBaseTransform *trans, GstEvent *event)
+{
+  GstBgSub *self = GST_BG_SUB (trans);
+  std::vector<cv::Rect> regions;
+  int w = 0, h = 0;
+  if (loco_hold_regions_event_parse (event, regions, w, h)) {
+    GST_LOG_OBJECT (self, "holding %zu regions", regions.size ());
+    GST_OBJECT_LOCK (self);
+    self->priv->hold.swap (regions);
+    self->priv->hold_size = cv::Size (w, h);
+    GST_OBJECT_UNLOCK (self);
+    gst_event_unref (event);
+    return TRUE;
+  }
+  return GST_BASE_TRANSFORM_CLASS (parent_class)->src_event (trans, event);
 }
 
 static gboolean
@@ -486,6 +519,15 @@ gst_bg_sub_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame)
       p->tuning_dirty = false;
     }
     const bool show_mask = p->show_mask;
+    /* Held regions in processed pixels (the tracker's frames may have been scaled since). */
+    p->held_work.clear ();
+    if (p->hold_size.width > 0 && p->hold_size.height > 0) {
+      const double hx = (double)p->work_size.width / p->hold_size.width;
+      const double hy = (double)p->work_size.height / p->hold_size.height;
+      for (const cv::Rect &r : p->hold)
+        p->held_work.emplace_back ((int)std::floor (r.x * hx), (int)std::floor (r.y * hy),
+            (int)std::ceil (r.width * hx), (int)std::ceil (r.height * hy));
+    }
     GST_OBJECT_UNLOCK (self);
 
     if (gst_buffer_pool_acquire_buffer (p->mask_pool, &mask_buf, NULL) != GST_FLOW_OK)
@@ -497,7 +539,7 @@ gst_bg_sub_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame)
       throw std::runtime_error ("could not map a mask buffer");
     /* The core writes straight into the pooled buffer. */
     cv::Mat mask (p->work_size, CV_8UC1, map.data, p->mask_stride);
-    p->model->apply (image, mask, p->blobs, show_mask);
+    p->model->apply (image, p->held_work, mask, p->blobs, show_mask);
     CV_Assert (mask.data == map.data);
     if (show_mask)
       loco_frame_fill_gray (frame, mask, p->show_scratch);

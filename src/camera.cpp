@@ -324,6 +324,13 @@ std::optional<cv::Point2d> Camera::undistort(cv::Point2d pixel) const
 
 std::optional<Eigen::Vector3d> Camera::ground_point(cv::Point2d pixel) const
 {
+  return plane_point(pixel, 0.0);
+}
+
+std::optional<Eigen::Vector3d> Camera::plane_point(cv::Point2d pixel, double z) const
+{
+  if (!(z < centre_.z()))
+    return std::nullopt;
   const auto u = undistort(pixel);
   if (!u)
     return std::nullopt;
@@ -333,9 +340,9 @@ std::optional<Eigen::Vector3d> Camera::ground_point(cv::Point2d pixel) const
   // Within ~1e-9 of horizontal the intersection is beyond any use (and numerically meaningless).
   if (!(ray.z() < -1e-9 * ray.norm()))
     return std::nullopt;
-  const double s = -centre_.z() / ray.z();
+  const double s = (z - centre_.z()) / ray.z();
   Eigen::Vector3d p = centre_ + s * ray;
-  p.z() = 0; // exactly on the ground, not 1e-16 off
+  p.z() = z; // exactly on the plane, not 1e-16 off
   return p;
 }
 

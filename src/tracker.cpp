@@ -118,8 +118,14 @@ void PersonTracker::associate()
       const Eigen::Vector2d &z = detections_[j].ground;
       const double d2 = f.mahalanobis2(z);
       const bool gated = (z - predicted).squaredNorm() > gate_max2 || d2 > params_.gate_chi2;
-      cost_[static_cast<size_t>(i) * cols + j] =
-          gated ? std::numeric_limits<double>::infinity() : d2;
+      const cv::Rect &a = entries_[i].track.box, &b = detections_[j].box;
+      const double inter = (a & b).area(), uni = a.area() + b.area() - inter;
+      const bool overlaps = uni > 0 && inter / uni >= params_.gate_iou;
+      // Overlap in the image admits the pair at the gate's cost: ground matches come first.
+      cost_[static_cast<size_t>(i) * cols + j] = !gated ? d2
+                                                 : overlaps
+                                                     ? params_.gate_chi2 * 0.999
+                                                     : std::numeric_limits<double>::infinity();
     }
   }
   solver_.solve(cost_, rows, cols, params_.gate_chi2, match_);
@@ -128,8 +134,17 @@ void PersonTracker::associate()
 void PersonTracker::apply_match(Entry &e, const PersonHypothesis &d, double t)
 {
   Track &k = e.track;
+  Eigen::Vector2d z = d.ground;
+  // Feet lost in the mask (shadow suppression, a leg cut off): stand the known height under the
+  // head instead of trusting the blob's bottom.
+  const bool feet_lost =
+      k.hits >= params_.height_known_hits && d.height_m < k.height_m - params_.short_detection_m;
+  if (feet_lost) {
+    if (const auto under_head = camera_.plane_point(d.head_px, k.height_m))
+      z = under_head->head<2>();
+  }
   if (k.hits > 0) // a new track starts at its detection already
-    e.filter.correct(d.ground);
+    e.filter.correct(z);
   ++k.hits;
   k.misses = 0;
   k.last_seen = t;
@@ -137,8 +152,10 @@ void PersonTracker::apply_match(Entry &e, const PersonHypothesis &d, double t)
   e.detected = true;
   // Running mean of the first height_frames measurements, exponential after that.
   const double n = std::min(k.hits, params_.height_frames);
-  k.height_m += (d.height_m - k.height_m) / n;
-  k.width_m += (d.width_m - k.width_m) / n;
+  if (!feet_lost) {
+    k.height_m += (d.height_m - k.height_m) / n;
+    k.width_m += (d.width_m - k.width_m) / n;
+  }
   k.confidence += kConfidenceRate * (1 - k.confidence);
   if ((k.status == TrackStatus::Tentative && k.hits >= params_.confirm_frames) ||
       k.status == TrackStatus::Lost)

@@ -72,6 +72,9 @@ public:
   // Ground point (Z = 0) seen at a pixel, undistorting first; nullopt at or above the horizon or
   // where the distortion model cannot be inverted (far outside the calibrated field).
   std::optional<Eigen::Vector3d> ground_point(cv::Point2d pixel) const;
+  // World point at height z (metres, below the camera) seen at a pixel: e.g. where a person of
+  // known height stands, from the top of their head. nullopt where the ray does not reach it.
+  std::optional<Eigen::Vector3d> plane_point(cv::Point2d pixel, double z) const;
   // Height in metres of a vertical person whose feet are at foot_px and the top of the head at
   // head_px. Throws std::invalid_argument if the foot pixel is not on the ground.
   double height_from(cv::Point2d foot_px, cv::Point2d head_px) const;

@@ -28,6 +28,14 @@ struct TrackerParams {
   // from the predicted position (caps the gate of long-lost tracks).
   double gate_chi2 = 9.21;
   double gate_max_m = 1.5;
+  // A detection whose box overlaps a track's last box by at least this IoU may still join it
+  // when the ground gate rejects it: a mask that loses the feet for a frame moves the foot point
+  // far in depth while the box barely moves.
+  double gate_iou = 0.4;
+  // Once a track's height is known (after this many hits), a detection shorter than it by more
+  // than short_detection_m has lost its feet: its ground position is taken under the head.
+  int height_known_hits = 5;
+  double short_detection_m = 0.08;
   // `confirm-frames`: a tentative track is confirmed once matched in this many frames (its
   // first included); it is dropped as soon as it misses tentative_drop_frames frames in a row.
   int confirm_frames = 5;

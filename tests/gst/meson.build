@@ -7,6 +7,7 @@ gst_tests = [
   'humantrack',
   'metas',
   'motionflow',
+  'pipeline',
 ]
 
 foreach t : gst_tests
