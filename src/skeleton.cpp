@@ -169,8 +169,7 @@ double stature(const BvhClip &clip, const JointMap &map)
   // Mean of the two legs, in metres.
   double leg = legs / 2 * clip.metres_per_unit;
   if (!(leg > 0.3 && leg < 1.5))
-    throw std::runtime_error(clip.source + ": the legs (hip to ankle) are " +
-                             std::to_string(leg) +
+    throw std::runtime_error(clip.source + ": the legs (hip to ankle) are " + std::to_string(leg) +
                              " m long, not a person's; check the unit (BvhReadOptions)");
   return leg / (0.530 - 0.039);
 }
