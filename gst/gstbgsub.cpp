@@ -37,6 +37,7 @@
 #include "gstbgsub.h"
 #include "gstlocoevents.h"
 #include "gstlocoframe.h"
+#include "gstlocopool.h"
 
 #include <gst/locomotion/locomotion.h>
 #include <locomotion/background.hpp>
@@ -288,10 +289,7 @@ static void
 gst_bg_sub_finalize (GObject *object)
 {
   GstBgSub *self = GST_BG_SUB (object);
-  if (self->priv->mask_pool) {
-    gst_buffer_pool_set_active (self->priv->mask_pool, FALSE);
-    gst_object_unref (self->priv->mask_pool);
-  }
+  loco_buffer_pool_clear (&self->priv->mask_pool);
   delete self->priv;
   self->priv = nullptr;
   G_OBJECT_CLASS (parent_class)->finalize (object);
@@ -390,15 +388,6 @@ gst_bg_sub_get_property (GObject *object, guint prop_id, GValue *value, GParamSp
   GST_OBJECT_UNLOCK (self);
 }
 
-static void
-gst_bg_sub_release_pool (GstBgSubPrivate *p)
-{
-  if (!p->mask_pool)
-    return;
-  gst_buffer_pool_set_active (p->mask_pool, FALSE);
-  gst_clear_object (&p->mask_pool);
-}
-
 static gboolean
 gst_bg_sub_stop (GstBaseTransform *trans)
 {
@@ -406,7 +395,7 @@ gst_bg_sub_stop (GstBaseTransform *trans)
   self->priv->model.reset ();
   self->priv->hold.clear ();
   self->priv->hold_size = cv::Size ();
-  gst_bg_sub_release_pool (self->priv);
+  loco_buffer_pool_clear (&self->priv->mask_pool);
   return TRUE;
 }
 
@@ -489,15 +478,9 @@ gst_bg_sub_rebuild (GstBgSub *self, const GstVideoInfo *info)
   p->model_dirty = false;
   p->tuning_dirty = false;
 
-  gst_bg_sub_release_pool (p);
-  /* Masks go downstream inside metas and come back here when the last one is freed. */
+  loco_buffer_pool_clear (&p->mask_pool);
   p->mask_stride = GST_ROUND_UP_4 (p->work_size.width);
-  p->mask_pool = gst_buffer_pool_new ();
-  GstStructure *config = gst_buffer_pool_get_config (p->mask_pool);
-  gst_buffer_pool_config_set_params (config, NULL, p->mask_stride * p->work_size.height, 4, 0);
-  if (!gst_buffer_pool_set_config (p->mask_pool, config) ||
-      !gst_buffer_pool_set_active (p->mask_pool, TRUE))
-    throw std::runtime_error ("could not set up the pool of mask buffers");
+  p->mask_pool = loco_buffer_pool_new (p->mask_stride * p->work_size.height, 4, "mask");
   GST_INFO_OBJECT (
       self, "processing %dx%d frames at %dx%d", w, h, p->work_size.width, p->work_size.height);
 }

@@ -53,7 +53,7 @@
 #include <locomotion/tracker.hpp>
 
 #include <memory>
-#include <map>
+#include <algorithm>
 #include <string>
 #include <vector>
 
@@ -104,8 +104,9 @@ struct GstHumanTrackPrivate {
   std::vector<locomotion::Blob> blobs;
   std::vector<GstLocoTrack> meta_tracks;
   std::vector<cv::Rect> hold;
-  /* Confirmed tracks of the last frame, to tell which ended and where. */
-  std::map<int, locomotion::Track> confirmed;
+  /* Confirmed tracks of the last frame and of this one, to tell which ended and where; a few
+   * tracks, so searched linearly, and reused between frames. */
+  std::vector<locomotion::Track> confirmed, confirmed_now;
 };
 
 struct _GstHumanTrack {
@@ -536,7 +537,12 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
     const double sx = (double)mask_meta->frame_width / GST_VIDEO_INFO_WIDTH (&p->info);
     const double sy = (double)mask_meta->frame_height / GST_VIDEO_INFO_HEIGHT (&p->info);
     p->meta_tracks.clear ();
-    std::map<int, locomotion::Track> now;
+    auto has = [] (const std::vector<locomotion::Track> &v, int id) {
+      return std::any_of (
+          v.begin (), v.end (), [id] (const locomotion::Track &k) { return k.id == id; });
+    };
+    std::vector<locomotion::Track> &now = p->confirmed_now;
+    now.clear ();
     for (const locomotion::Track &t : p->tracker->tracks ()) {
       GstLocoTrack m{};
       m.tracking_id = (guint)t.id;
@@ -563,13 +569,13 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
       m.confidence = (gfloat)t.confidence;
       p->meta_tracks.push_back (m);
       if (t.status != locomotion::TrackStatus::Tentative) {
-        now.emplace (t.id, t);
-        if (!p->confirmed.count (t.id))
+        now.push_back (t);
+        if (!has (p->confirmed, t.id))
           gst_human_track_post (self, "track-started", t, p->frame, GST_BUFFER_PTS (buf));
       }
     }
-    for (const auto &[id, last] : p->confirmed)
-      if (!now.count (id))
+    for (const locomotion::Track &last : p->confirmed)
+      if (!has (now, last.id))
         gst_human_track_post (self, "track-ended", last, p->frame, GST_BUFFER_PTS (buf));
     p->confirmed.swap (now);
     gst_buffer_add_loco_track_meta (buf, p->meta_tracks.data (), p->meta_tracks.size ());

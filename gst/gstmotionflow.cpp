@@ -33,6 +33,7 @@
 
 #include "gstmotionflow.h"
 #include "gstlocoframe.h"
+#include "gstlocopool.h"
 
 #include <gst/locomotion/locomotion.h>
 #include <locomotion/flow.hpp>
@@ -235,8 +236,7 @@ gst_motion_flow_release_pool (GstMotionFlowPrivate *p)
 {
   if (!p->pool)
     return;
-  gst_buffer_pool_set_active (p->pool, FALSE);
-  gst_clear_object (&p->pool);
+  loco_buffer_pool_clear (&p->pool);
   p->pool_size = 0;
 }
 
@@ -359,17 +359,9 @@ gst_motion_flow_data_buffer (GstMotionFlowPrivate *p, gsize size)
   if (!p->pool || p->pool_size < size) {
     gst_motion_flow_release_pool (p);
     p->pool_size = MAX (size * 3 / 2, (gsize)4096);
-    p->pool = gst_buffer_pool_new ();
-    GstStructure *config = gst_buffer_pool_get_config (p->pool);
-    gst_buffer_pool_config_set_params (config, NULL, p->pool_size, 2, 0);
-    if (!gst_buffer_pool_set_config (p->pool, config) ||
-        !gst_buffer_pool_set_active (p->pool, TRUE))
-      throw std::runtime_error ("could not set up the pool of flow buffers");
+    p->pool = loco_buffer_pool_new (p->pool_size, 2, "flow");
   }
-  GstBuffer *buf = NULL;
-  if (gst_buffer_pool_acquire_buffer (p->pool, &buf, NULL) != GST_FLOW_OK)
-    throw std::runtime_error ("could not get a flow buffer");
-  return buf;
+  return loco_buffer_pool_acquire (p->pool, "flow");
 }
 
 static void

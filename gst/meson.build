@@ -4,6 +4,7 @@ plugin_sources = files(
   'gsthumantrack.cpp',
   'gstlocoevents.cpp',
   'gstlocoframe.cpp',
+  'gstlocopool.cpp',
   'gstmotionflow.cpp',
   'plugin.cpp',
 )

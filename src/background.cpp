@@ -156,8 +156,16 @@ void BackgroundSubtractor::finish(cv::Mat &mask, std::vector<Blob> &blobs, bool 
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel_);
   }
   find_blobs(mask, params_.min_blob_area, blobs, labels_, stats_, centroids_);
-  if (keep_shadows && params_.detect_shadows)
-    mask.setTo(kMaskShadow, (raw_ == kMaskShadow) & (mask == kMaskBackground));
+  if (!keep_shadows || !params_.detect_shadows)
+    return;
+  // Shadows shown where the cleaned mask is background; in place, no temporary masks per frame.
+  for (int y = 0; y < mask.rows; ++y) {
+    const unsigned char *r = raw_.ptr<unsigned char>(y);
+    unsigned char *m = mask.ptr<unsigned char>(y);
+    for (int x = 0; x < mask.cols; ++x)
+      if (r[x] == kMaskShadow && m[x] == kMaskBackground)
+        m[x] = kMaskShadow;
+  }
 }
 
 void find_blobs(cv::Mat &mask, int min_area, std::vector<Blob> &blobs, cv::Mat &labels,

@@ -1,5 +1,6 @@
 // Background subtraction on synthetic scenes whose foreground is known exactly.
 #include "locomotion/background.hpp"
+#include "../common/test_images.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
@@ -7,25 +8,10 @@
 #include <random>
 
 using namespace locomotion;
+using loco_test_images::make_background;
 
 namespace
 {
-
-// A textured static background: smooth gradients plus fixed noise, so MOG2 has variance to learn.
-cv::Mat make_background(cv::Size size, unsigned seed = 1)
-{
-  cv::Mat bg(size, CV_8UC3);
-  std::mt19937 rng(seed);
-  std::uniform_int_distribution<int> noise(-6, 6);
-  for (int y = 0; y < size.height; ++y)
-    for (int x = 0; x < size.width; ++x) {
-      auto &p = bg.at<cv::Vec3b>(y, x);
-      p[0] = cv::saturate_cast<uchar>(80 + x / 4 + noise(rng));
-      p[1] = cv::saturate_cast<uchar>(110 + y / 3 + noise(rng));
-      p[2] = cv::saturate_cast<uchar>(140 - x / 5 + noise(rng));
-    }
-  return bg;
-}
 
 // Per-frame sensor noise on top of the background.
 void add_noise(cv::Mat &frame, std::mt19937 &rng)
@@ -41,11 +27,7 @@ void add_noise(cv::Mat &frame, std::mt19937 &rng)
 
 double iou(const cv::Mat &mask, const cv::Rect &r)
 {
-  cv::Mat truth = cv::Mat::zeros(mask.size(), CV_8U);
-  truth(r).setTo(255);
-  const double inter = cv::countNonZero((mask == 255) & truth);
-  const double uni = cv::countNonZero((mask == 255) | truth);
-  return uni > 0 ? inter / uni : 0.0;
+  return loco_test_images::mask_iou(mask, r);
 }
 
 } // namespace

@@ -1,4 +1,5 @@
 #include "loco_test_utils.hpp"
+#include "../common/test_images.hpp"
 
 #include <opencv2/imgproc.hpp>
 
@@ -49,26 +50,12 @@ cv::Mat mask_at_frame_size(const GstLocoMaskMeta *meta)
 
 double iou(const cv::Mat &mask, const cv::Rect &r)
 {
-  cv::Mat truth = cv::Mat::zeros(mask.size(), CV_8U);
-  truth(r & cv::Rect(0, 0, mask.cols, mask.rows)).setTo(255);
-  const double inter = cv::countNonZero((mask == 255) & truth);
-  const double uni = cv::countNonZero((mask == 255) | truth);
-  return uni > 0 ? inter / uni : 0.0;
+  return loco_test_images::mask_iou(mask, r);
 }
 
 cv::Mat make_background(cv::Size size, unsigned seed)
 {
-  cv::Mat bg(size, CV_8UC3);
-  std::mt19937 rng(seed);
-  std::uniform_int_distribution<int> noise(-6, 6);
-  for (int y = 0; y < size.height; ++y)
-    for (int x = 0; x < size.width; ++x) {
-      auto &p = bg.at<cv::Vec3b>(y, x);
-      p[0] = cv::saturate_cast<uchar>(80 + x / 4 + noise(rng));
-      p[1] = cv::saturate_cast<uchar>(110 + y / 3 + noise(rng));
-      p[2] = cv::saturate_cast<uchar>(140 - x / 5 + noise(rng));
-    }
-  return bg;
+  return loco_test_images::make_background(size, seed);
 }
 
 cv::Mat frame_with_square(const cv::Mat &background, const cv::Rect &box, unsigned seed)
