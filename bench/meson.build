@@ -1,0 +1,8 @@
+# Tracking accuracy against rendered ground truth (bench/track-bench.sh runs it on every scene).
+if get_option('tests').allowed()
+  executable('locomotion-track-bench', 'track-bench.cpp',
+    include_directories : include_directories('../tests/gst'),
+    link_with : gst_test_utils,
+    dependencies : [gstcheck_dep, gstapp_dep, gstvideo_dep, gstlocomotion_meta_dep,
+      locomotion_core_dep])
+endif

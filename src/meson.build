@@ -20,6 +20,7 @@ core_sources = files(
   'synth_scene.cpp',
   'synth_truth.cpp',
   'synth_writer.cpp',
+  'track_metrics.cpp',
   'tracker.cpp',
   'tracker_assignment.cpp',
   'tracker_kalman.cpp',

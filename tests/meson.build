@@ -22,6 +22,7 @@ core_tests = [
   'speed_prior',
   'states',
   'synth',
+  'track_metrics',
   'tracker',
   'tracker_assignment',
   'tracker_kalman',

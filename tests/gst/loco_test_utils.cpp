@@ -1,6 +1,7 @@
 #include "loco_test_utils.hpp"
 #include "../common/test_images.hpp"
 
+#include <gst/app/gstappsink.h>
 #include <opencv2/imgproc.hpp>
 
 #include <random>
@@ -77,6 +78,80 @@ cv::Mat moving_square_frame(const cv::Mat &background, int i, int still, cv::Rec
 {
   square = i >= still ? cv::Rect(10 + 2 * (i - still), background.rows / 3, 24, 24) : cv::Rect();
   return frame_with_square(background, square, 1000u + unsigned(i));
+}
+
+std::vector<ChainFrame> run_tracking_chain(const std::string &video, const std::string &camera,
+                                           const std::string &humantrack_extra, std::string &error)
+{
+  error.clear();
+  const std::string launch = "filesrc location=\"" + video +
+                             "\" ! decodebin ! videoconvert ! bgsub ! humantrack camera=\"" +
+                             camera + "\" " + humantrack_extra +
+                             " ! motionflow ! appsink name=sink sync=false";
+  GError *err = nullptr;
+  GstElement *pipe = gst_parse_launch(launch.c_str(), &err);
+  std::vector<ChainFrame> out;
+  if (!pipe || err) {
+    error = err ? err->message : "cannot build the pipeline";
+    if (err)
+      g_error_free(err);
+    if (pipe)
+      gst_object_unref(pipe);
+    return out;
+  }
+  GstElement *sink = gst_bin_get_by_name(GST_BIN(pipe), "sink");
+  gst_element_set_state(pipe, GST_STATE_PLAYING);
+  while (GstSample *sample = gst_app_sink_pull_sample(GST_APP_SINK(sink))) {
+    GstBuffer *b = gst_sample_get_buffer(sample);
+    ChainFrame o;
+    if (GstLocoTrackMeta *tm = gst_buffer_get_loco_track_meta(b))
+      o.tracks.assign(tm->tracks, tm->tracks + tm->n_tracks);
+    if (GstLocoFlowMeta *fm = gst_buffer_get_loco_flow_meta(b)) {
+      o.flow_fields = int(fm->n_fields);
+      GstMapInfo map;
+      if (fm->data && gst_buffer_map(fm->data, &map, GST_MAP_READ)) {
+        for (guint i = 0; i < fm->n_fields; ++i) {
+          const GstLocoFlowField &f = fm->fields[i];
+          for (guint k = 0; k < f.cols * f.rows; ++k)
+            o.flow_valid += map.data[f.valid_offset + k] != 0;
+        }
+        gst_buffer_unmap(fm->data, &map);
+      }
+    }
+    out.push_back(std::move(o));
+    gst_sample_unref(sample);
+  }
+  GstBus *bus = gst_element_get_bus(pipe);
+  if (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
+    GError *e = nullptr;
+    gchar *dbg = nullptr;
+    gst_message_parse_error(m, &e, &dbg);
+    error = std::string(e->message) + ": " + (dbg ? dbg : "");
+    g_error_free(e);
+    g_free(dbg);
+    gst_message_unref(m);
+  }
+  gst_object_unref(bus);
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_object_unref(sink);
+  gst_object_unref(pipe);
+  return out;
+}
+
+std::vector<locomotion::ObservedTrack> observed_tracks(const ChainFrame &frame)
+{
+  std::vector<locomotion::ObservedTrack> out;
+  for (const GstLocoTrack &t : frame.tracks) {
+    if (t.status == GST_LOCO_TRACK_TENTATIVE)
+      continue;
+    locomotion::ObservedTrack o;
+    o.id = int(t.tracking_id);
+    o.ground = {t.ground_x, t.ground_y};
+    o.height = t.height;
+    o.speed = t.speed;
+    out.push_back(o);
+  }
+  return out;
 }
 
 } // namespace loco_test

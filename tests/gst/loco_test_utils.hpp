@@ -6,7 +6,10 @@
 #include <gst/video/video.h>
 #include <opencv2/core.hpp>
 
+#include <locomotion/track_metrics.hpp>
+
 #include <string>
+#include <vector>
 
 namespace loco_test
 {
@@ -33,5 +36,20 @@ cv::Mat frame_with_square(const cv::Mat &background, const cv::Rect &box, unsign
 // Frame i of the standard moving-square scene: static for `still` frames, then a 24×24 square
 // moving right by 2 px a frame; square receives its box (empty before it appears).
 cv::Mat moving_square_frame(const cv::Mat &background, int i, int still, cv::Rect &square);
+
+// What the chain reported for one frame.
+struct ChainFrame {
+  std::vector<GstLocoTrack> tracks;
+  int flow_fields = 0, flow_valid = 0; // flow meta: fields, measured samples
+};
+
+// Runs `filesrc ! decodebin ! videoconvert ! bgsub ! humantrack camera=CAMERA EXTRA ! motionflow
+// ! appsink` over a video file; every frame's metas, in order. A pipeline error is returned in
+// *error (empty when none).
+std::vector<ChainFrame> run_tracking_chain(const std::string &video, const std::string &camera,
+                                           const std::string &humantrack_extra, std::string &error);
+
+// The confirmed and lost tracks of a frame, for scoring (tentative ones are not yet people).
+std::vector<locomotion::ObservedTrack> observed_tracks(const ChainFrame &frame);
 
 } // namespace loco_test

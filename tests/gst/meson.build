@@ -1,6 +1,7 @@
 # Element tests: GstHarness driven by GoogleTest, against the plugin built in gst/.
 gst_test_utils = static_library('loco-test-utils', 'loco_test_utils.cpp',
-  dependencies : [gstcheck_dep, gstvideo_dep, gstlocomotion_meta_dep, opencv_dep])
+  dependencies : [gstcheck_dep, gstvideo_dep, gstapp_dep, gstlocomotion_meta_dep,
+    locomotion_core_dep])
 
 gst_tests = [
   'bgsub',

@@ -1,17 +1,17 @@
-// The chain bgsub ! humantrack ! motionflow on a rendered scene, scored against its ground truth.
-#include <gst/app/gstappsink.h>
+// The chain bgsub ! humantrack ! motionflow on rendered scenes, scored against their truth.
+#include "loco_test_utils.hpp"
+
 #include <gst/gst.h>
-#include <gst/locomotion/locomotion.h>
 #include <gtest/gtest.h>
 #include <locomotion/synth_scene.hpp>
 #include <locomotion/synth_truth.hpp>
 #include <locomotion/synth_writer.hpp>
+#include <locomotion/track_metrics.hpp>
 
-#include <algorithm>
-#include <cmath>
 #include <cstdlib>
+#include <cmath>
 #include <filesystem>
-#include <map>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -26,69 +26,46 @@ std::string env(const char *name)
   return v ? v : "";
 }
 
-double median(std::vector<double> v)
+// Renders a scene of the source tree into the build tree; nothing when ../shared's motion
+// capture is not there to drive it.
+std::optional<locomotion::Scene> render(const std::string &scene_file, const std::string &name,
+                                        fs::path &dir)
 {
-  if (v.empty())
-    return NAN;
-  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-  return v[v.size() / 2];
+  const std::string shared = env("LOCOMOTION_SHARED_DIR");
+  if (shared.empty() || !fs::exists(shared + "/mocap/cmu"))
+    return std::nullopt;
+  const std::string build = env("LOCOMOTION_BUILD_DIR");
+  dir = (build.empty() ? fs::temp_directory_path() : fs::path(build)) / "tests" / name;
+  fs::create_directories(dir);
+  locomotion::Scene scene = locomotion::load_scene(env("LOCOMOTION_SOURCE_DIR") + "/" + scene_file);
+  locomotion::render_scene(scene, dir.string());
+  return scene;
 }
 
-// What the chain said about one frame.
-struct Observed {
-  std::vector<GstLocoTrack> tracks;
-  int flow_fields = 0, flow_valid = 0;
+struct Scored {
+  locomotion::TrackingScores all;
+  std::vector<locomotion::TruthFrame> truth;
+  std::vector<loco_test::ChainFrame> seen;
 };
 
-std::vector<Observed> run_chain(const std::string &video, const std::string &camera)
+Scored run_and_score(const fs::path &dir, double skip_s, double fps)
 {
-  const std::string launch = "filesrc location=\"" + video +
-                             "\" ! decodebin ! videoconvert ! bgsub ! humantrack camera=\"" +
-                             camera + "\" ! motionflow ! appsink name=sink sync=false";
-  GError *err = nullptr;
-  GstElement *pipe = gst_parse_launch(launch.c_str(), &err);
-  EXPECT_EQ(err, nullptr) << (err ? err->message : "");
-  std::vector<Observed> out;
-  if (!pipe)
-    return out;
-  GstElement *sink = gst_bin_get_by_name(GST_BIN(pipe), "sink");
-  EXPECT_NE(gst_element_set_state(pipe, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
-  while (GstSample *s = gst_app_sink_pull_sample(GST_APP_SINK(sink))) {
-    GstBuffer *b = gst_sample_get_buffer(s);
-    Observed o;
-    if (GstLocoTrackMeta *tm = gst_buffer_get_loco_track_meta(b))
-      o.tracks.assign(tm->tracks, tm->tracks + tm->n_tracks);
-    if (GstLocoFlowMeta *fm = gst_buffer_get_loco_flow_meta(b)) {
-      o.flow_fields = int(fm->n_fields);
-      GstMapInfo map;
-      if (fm->data && gst_buffer_map(fm->data, &map, GST_MAP_READ)) {
-        for (guint i = 0; i < fm->n_fields; ++i) {
-          const GstLocoFlowField &f = fm->fields[i];
-          for (guint k = 0; k < f.cols * f.rows; ++k)
-            o.flow_valid += map.data[f.valid_offset + k] != 0;
-        }
-        gst_buffer_unmap(fm->data, &map);
-      }
-    }
-    out.push_back(std::move(o));
-    gst_sample_unref(s);
-  }
-  GstBus *bus = gst_element_get_bus(pipe);
-  GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
-  if (m) {
-    GError *e = nullptr;
-    gchar *dbg = nullptr;
-    gst_message_parse_error(m, &e, &dbg);
-    ADD_FAILURE() << e->message << ": " << dbg;
-    g_error_free(e);
-    g_free(dbg);
-    gst_message_unref(m);
-  }
-  gst_object_unref(bus);
-  gst_element_set_state(pipe, GST_STATE_NULL);
-  gst_object_unref(sink);
-  gst_object_unref(pipe);
-  return out;
+  Scored r;
+  r.truth = locomotion::read_truth((dir / "truth.jsonl").string());
+  std::string error;
+  r.seen = loco_test::run_tracking_chain((dir / "video.avi").string(),
+                                         (dir / "camera.yml").string(), "", error);
+  EXPECT_EQ(error, "");
+  EXPECT_EQ(r.seen.size(), r.truth.size()) << "every frame comes out";
+  if (r.seen.size() != r.truth.size())
+    return r;
+  std::vector<std::vector<locomotion::ObservedTrack>> observed;
+  for (const auto &f : r.seen)
+    observed.push_back(loco_test::observed_tracks(f));
+  locomotion::TrackingScoreParams p;
+  p.skip_frames = int(skip_s * fps);
+  r.all = locomotion::score_tracking(r.truth, observed, p);
+  return r;
 }
 
 } // namespace
@@ -97,74 +74,64 @@ std::vector<Observed> run_chain(const std::string &video, const std::string &cam
 // speed, standing included; flow measured on them.
 TEST(Pipeline, WalkStandRunSceneIsTrackedThroughout)
 {
-  const std::string shared = env("LOCOMOTION_SHARED_DIR"), source = env("LOCOMOTION_SOURCE_DIR");
-  if (shared.empty() || !fs::exists(shared + "/mocap/cmu"))
+  fs::path dir;
+  const auto scene = render("tests/scenes/walk_stand_run.json", "scene-walk-stand-run", dir);
+  if (!scene)
     GTEST_SKIP() << "../shared/mocap is not there: the scene cannot be rendered";
-  const fs::path dir =
-      fs::path(env("LOCOMOTION_BUILD_DIR").empty() ? fs::temp_directory_path()
-                                                   : fs::path(env("LOCOMOTION_BUILD_DIR"))) /
-      "tests" / "scene-walk-stand-run";
-  fs::create_directories(dir);
-  const locomotion::Scene scene =
-      locomotion::load_scene(source + "/tests/scenes/walk_stand_run.json");
-  locomotion::render_scene(scene, dir.string());
-  const auto truth = locomotion::read_truth((dir / "truth.jsonl").string());
-  const auto seen = run_chain((dir / "video.avi").string(), (dir / "camera.yml").string());
-  ASSERT_EQ(seen.size(), truth.size()) << "every frame comes out";
-
-  // Score from the second second on (the background model needs its first frames).
-  const size_t first = size_t(scene.fps * 1.0);
-  std::map<guint, int> id_frames;
-  std::vector<double> ground_err, height_err, speed_err, walk_speed_err, stand_speed_err;
-  int scored = 0, matched = 0, flow_frames = 0;
-  for (size_t i = first; i < truth.size(); ++i) {
-    if (truth[i].tracks.empty() || truth[i].tracks[0].visible < 0.9)
-      continue;
-    const auto &t = truth[i].tracks[0];
-    ++scored;
-    const GstLocoTrack *best = nullptr;
-    for (const auto &o : seen[i].tracks)
-      if (o.status != GST_LOCO_TRACK_TENTATIVE &&
-          (!best || std::hypot(o.ground_x - t.ground.x(), o.ground_y - t.ground.y()) <
-                        std::hypot(best->ground_x - t.ground.x(), best->ground_y - t.ground.y())))
-        best = &o;
-    if (!best)
-      continue;
-    const double e = std::hypot(best->ground_x - t.ground.x(), best->ground_y - t.ground.y());
-    if (e > 1.0)
-      continue;
-    ++matched;
-    ++id_frames[best->tracking_id];
-    ground_err.push_back(e);
-    height_err.push_back(std::abs(best->height - t.height));
-    // Speeds while the mode holds (the filter lags through changes of pace).
-    const bool steady = i >= 2 && i + 2 < truth.size() && !truth[i - 2].tracks.empty() &&
-                        !truth[i + 2].tracks.empty() && truth[i - 2].tracks[0].mode == t.mode &&
-                        truth[i + 2].tracks[0].mode == t.mode;
-    if (steady && t.mode != locomotion::Mode::Run) {
-      speed_err.push_back(std::abs(best->speed - t.speed));
-      (t.mode == locomotion::Mode::Walk ? walk_speed_err : stand_speed_err)
-          .push_back(std::abs(best->speed - t.speed));
-    }
-    flow_frames += seen[i].flow_valid > 20;
-  }
-  ASSERT_GT(scored, 100);
-  const int main_id_frames =
-      std::max_element(id_frames.begin(), id_frames.end(), [](auto &a, auto &b) {
-        return a.second < b.second;
-      })->second;
-  RecordProperty("matched_fraction", std::to_string(double(matched) / scored));
-  EXPECT_GE(double(matched) / scored, 0.9) << "the person is tracked in most frames";
-  EXPECT_GE(double(main_id_frames) / matched, 0.9) << "under one id, standing included";
-  EXPECT_LT(median(ground_err), 0.3);
-  EXPECT_LT(median(height_err), 0.15);
+  // Scored from the second second on (the background model needs its first frames).
+  const Scored r = run_and_score(dir, 1.0, scene->fps);
+  const locomotion::TrackingScores &s = r.all;
+  ASSERT_GT(s.truths, 100);
+  EXPECT_GE(1.0 - double(s.misses) / s.truths, 0.9) << "the person is tracked in most frames";
+  EXPECT_EQ(s.id_switches, 0) << "under one id, standing included";
+  EXPECT_GE(s.idf1, 0.9);
+  EXPECT_LT(s.median_ground_error_m, 0.3);
+  EXPECT_LT(s.median_height_error_m, 0.15);
   // Issue 5 asks for 0.15 m/s; this small, low-tilt view gives about 0.35 (foot points jump in
   // depth as the legs swing): the test holds the level reached, the issue stays open.
-  EXPECT_LT(median(speed_err), 0.45);
-  EXPECT_GE(double(flow_frames) / matched, 0.8) << "flow is measured on the person";
-  std::printf("walk-stand-run: %d frames scored, %.0f %% matched, %zu ids, ground error %.3f m, "
-              "height error %.3f m, speed error %.3f m/s (walking %.3f, standing %.3f)\n",
-              scored, 100.0 * matched / scored, id_frames.size(), median(ground_err),
-              median(height_err), median(speed_err), median(walk_speed_err),
-              median(stand_speed_err));
+  EXPECT_LT(s.median_speed_error_mps, 0.45);
+  int flow_frames = 0, tracked_frames = 0;
+  for (size_t i = size_t(scene->fps); i < r.seen.size(); ++i)
+    if (!loco_test::observed_tracks(r.seen[i]).empty()) {
+      ++tracked_frames;
+      flow_frames += r.seen[i].flow_valid > 20;
+    }
+  EXPECT_GE(double(flow_frames) / tracked_frames, 0.8) << "flow is measured on the person";
+  std::printf("walk-stand-run: %d truths, MOTA %.3f, IDF1 %.3f, %d id switches, ground %.3f m, "
+              "height %.3f m, speed %.3f m/s\n",
+              s.truths, s.mota, s.idf1, s.id_switches, s.median_ground_error_m,
+              s.median_height_error_m, s.median_speed_error_mps);
+}
+
+// Walk 6 s, stand 60 s, walk 6 s (640x480, 10 fps): the person stays tracked, under one id,
+// through the whole minute of standing, which a background model alone would absorb in seconds.
+TEST(Pipeline, PersonStandingAMinuteStaysTracked)
+{
+  fs::path dir;
+  const auto scene = render("bench/scenes/standing_60s_640.json", "scene-standing-60s", dir);
+  if (!scene)
+    GTEST_SKIP() << "../shared/mocap is not there: the scene cannot be rendered";
+  const Scored r = run_and_score(dir, 1.5, scene->fps);
+  const locomotion::TrackingScores &s = r.all;
+  ASSERT_GT(s.truths, 600);
+  EXPECT_EQ(s.id_switches, 0);
+  EXPECT_GE(s.idf1, 0.9);
+  EXPECT_LT(s.median_ground_error_m, 0.3);
+  // Every frame of the standing minute but its first and last second has the person confirmed.
+  int standing = 0, held = 0;
+  for (size_t i = size_t(7 * scene->fps); i < size_t(65 * scene->fps) && i < r.seen.size(); ++i) {
+    ++standing;
+    for (const GstLocoTrack &t : r.seen[i].tracks)
+      if (t.status == GST_LOCO_TRACK_CONFIRMED &&
+          std::hypot(t.ground_x - r.truth[i].tracks[0].ground.x(),
+                     t.ground_y - r.truth[i].tracks[0].ground.y()) < 0.5) {
+        ++held;
+        break;
+      }
+  }
+  EXPECT_EQ(held, standing) << "confirmed near the person in every standing frame";
+  std::printf("standing-60s: %d truths, MOTA %.3f, IDF1 %.3f, %d id switches, %d/%d standing "
+              "frames held, ground %.3f m, speed %.3f m/s\n",
+              s.truths, s.mota, s.idf1, s.id_switches, held, standing, s.median_ground_error_m,
+              s.median_speed_error_mps);
 }
