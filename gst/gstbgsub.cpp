@@ -58,6 +58,7 @@ enum {
   PROP_VAR_THRESHOLD,
   PROP_LEARNING_RATE,
   PROP_DETECT_SHADOWS,
+  PROP_SHADOW_THRESHOLD,
   PROP_SCALE,
   PROP_MORPH_SIZE,
   PROP_MIN_BLOB_AREA,
@@ -74,6 +75,7 @@ typedef enum {
 #define DEFAULT_PROP_VAR_THRESHOLD 16.0
 #define DEFAULT_PROP_LEARNING_RATE -1.0
 #define DEFAULT_PROP_DETECT_SHADOWS TRUE
+#define DEFAULT_PROP_SHADOW_THRESHOLD 0.5
 #define DEFAULT_PROP_SCALE 1.0
 #define DEFAULT_PROP_MORPH_SIZE 3
 #define DEFAULT_PROP_MIN_BLOB_AREA 100
@@ -87,6 +89,7 @@ struct GstBgSubPrivate {
   double var_threshold = DEFAULT_PROP_VAR_THRESHOLD;
   double learning_rate = DEFAULT_PROP_LEARNING_RATE;
   bool detect_shadows = DEFAULT_PROP_DETECT_SHADOWS;
+  double shadow_threshold = DEFAULT_PROP_SHADOW_THRESHOLD;
   double scale = DEFAULT_PROP_SCALE;
   int morph_size = DEFAULT_PROP_MORPH_SIZE;
   int min_blob_area = DEFAULT_PROP_MIN_BLOB_AREA;
@@ -218,6 +221,17 @@ gst_bg_sub_class_init (GstBgSubClass *klass)
           "Detect cast shadows and keep them out of the foreground (restarts the model)",
           DEFAULT_PROP_DETECT_SHADOWS, flags));
   /**
+   * GstBgSub:shadow-threshold:
+   *
+   * How much darker than the background a shadow may be.
+   */
+  g_object_class_install_property (gobject_class, PROP_SHADOW_THRESHOLD,
+      g_param_spec_double ("shadow-threshold", "Shadow threshold",
+          "A pixel of the background's colour darker by a factor between this and 1 is shadow "
+          "(OpenCV's tau); raise it (e.g. 0.7) when dark clothes on a light ground are taken "
+          "for shadow; restarts the model",
+          0.01, 0.99, DEFAULT_PROP_SHADOW_THRESHOLD, flags));
+  /**
    * GstBgSub:scale:
    *
    * Processes a reduced copy of each frame, for speed; the meta's mask covers the whole frame
@@ -324,6 +338,10 @@ gst_bg_sub_set_property (GObject *object, guint prop_id, const GValue *value, GP
       p->detect_shadows = g_value_get_boolean (value);
       p->model_dirty = true;
       break;
+    case PROP_SHADOW_THRESHOLD:
+      p->shadow_threshold = g_value_get_double (value);
+      p->model_dirty = true;
+      break;
     case PROP_SCALE:
       p->scale = g_value_get_double (value);
       p->model_dirty = true;
@@ -368,6 +386,9 @@ gst_bg_sub_get_property (GObject *object, guint prop_id, GValue *value, GParamSp
       break;
     case PROP_DETECT_SHADOWS:
       g_value_set_boolean (value, p->detect_shadows);
+      break;
+    case PROP_SHADOW_THRESHOLD:
+      g_value_set_double (value, p->shadow_threshold);
       break;
     case PROP_SCALE:
       g_value_set_double (value, p->scale);
@@ -470,6 +491,7 @@ gst_bg_sub_rebuild (GstBgSub *self, const GstVideoInfo *info)
   params.var_threshold = p->var_threshold;
   params.learning_rate = p->learning_rate < 0 ? -1.0 : p->learning_rate;
   params.detect_shadows = p->detect_shadows;
+  params.shadow_threshold = p->shadow_threshold;
   params.morph_size = p->morph_size;
   params.min_blob_area = gst_bg_sub_min_area (p);
   p->model = std::make_unique<locomotion::BackgroundSubtractor> (params);

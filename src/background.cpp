@@ -15,6 +15,8 @@ BackgroundSubtractor::BackgroundSubtractor(const BackgroundParams &params) : par
     throw std::invalid_argument("background history must be at least 1 frame");
   if (params_.var_threshold <= 0)
     throw std::invalid_argument("background variance threshold must be positive");
+  if (!(params_.shadow_threshold > 0 && params_.shadow_threshold < 1))
+    throw std::invalid_argument("shadow threshold must be between 0 and 1 (exclusive)");
   set_learning_rate(params_.learning_rate);
   set_cleanup(params_.morph_size, params_.min_blob_area);
 }
@@ -39,12 +41,17 @@ void BackgroundSubtractor::set_cleanup(int morph_size, int min_blob_area)
 
 void BackgroundSubtractor::create()
 {
-  if (params_.method == BackgroundMethod::Mog2)
-    model_ = cv::createBackgroundSubtractorMOG2(params_.history, params_.var_threshold,
-                                                params_.detect_shadows);
-  else
-    model_ = cv::createBackgroundSubtractorKNN(params_.history, params_.var_threshold,
-                                               params_.detect_shadows);
+  if (params_.method == BackgroundMethod::Mog2) {
+    auto mog2 = cv::createBackgroundSubtractorMOG2(params_.history, params_.var_threshold,
+                                                   params_.detect_shadows);
+    mog2->setShadowThreshold(params_.shadow_threshold);
+    model_ = mog2;
+  } else {
+    auto knn = cv::createBackgroundSubtractorKNN(params_.history, params_.var_threshold,
+                                                 params_.detect_shadows);
+    knn->setShadowThreshold(params_.shadow_threshold);
+    model_ = knn;
+  }
   frames_ = 0;
 }
 

@@ -26,6 +26,10 @@ struct BackgroundParams {
   // < 0: automatic (1 / min(frames seen, history)); 0: frozen model; 1: last frame only.
   double learning_rate = -1.0;
   bool detect_shadows = true;
+  // A pixel darker than the background by a factor in [shadow_threshold, 1) with the same colour
+  // is shadow (OpenCV's tau, default 0.5); raise it when dark clothes on a light ground are taken
+  // for shadow.
+  double shadow_threshold = 0.5;
   // Side of the square structuring element for opening then closing; 0 disables clean-up.
   int morph_size = 3;
   // Connected components smaller than this many pixels (in processing resolution) are dropped.

@@ -241,3 +241,39 @@ TEST(BackgroundSubtractor, HeldApplyWithoutRectanglesIsThePlainApply)
   EXPECT_EQ(cv::countNonZero(ma != mb), 0);
   EXPECT_EQ(a.frames(), b.frames());
 }
+
+TEST(BackgroundSubtractor, ShadowThresholdSeparatesDarkClothesFromShadow)
+{
+  // A moving region at 0.6 of the background's brightness: shadow for OpenCV's tau = 0.5, but
+  // foreground once shadows may only be down to 0.7 (dark clothes on a light ground).
+  const cv::Size size(160, 120);
+  const cv::Mat bg = make_background(size);
+  for (double tau : {0.5, 0.7}) {
+    BackgroundParams p;
+    p.shadow_threshold = tau;
+    BackgroundSubtractor sub(p);
+    std::mt19937 rng(5);
+    cv::Mat mask;
+    std::vector<Blob> blobs;
+    cv::Rect dark;
+    for (int i = 0; i < 60; ++i) {
+      cv::Mat frame = bg.clone();
+      if (i >= 40) {
+        dark = cv::Rect(20 + 4 * (i - 40), 30, 40, 40);
+        cv::Mat roi = frame(dark);
+        roi.convertTo(roi, -1, 0.6, 0);
+      }
+      add_noise(frame, rng);
+      sub.apply(frame, mask, blobs);
+    }
+    const double fg = cv::countNonZero(mask(dark) == kMaskForeground) / double(dark.area());
+    if (tau < 0.6) {
+      EXPECT_LT(fg, 0.05);
+    } else {
+      EXPECT_GT(fg, 0.8);
+    }
+  }
+  BackgroundParams bad;
+  bad.shadow_threshold = 1.0;
+  EXPECT_THROW(BackgroundSubtractor{bad}, std::invalid_argument);
+}

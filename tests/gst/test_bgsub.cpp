@@ -237,19 +237,20 @@ TEST(BgSub, PropertiesRoundTrip)
   GstElement *e = gst_element_factory_make("bgsub", nullptr);
   ASSERT_NE(e, nullptr);
   g_object_set(e, "history", 200, "var-threshold", 25.0, "learning-rate", 0.01, "scale", 0.5,
-               "detect-shadows", FALSE, "morph-size", 5, "min-blob-area", 42, "show-mask", TRUE,
-               "method", 1, nullptr);
+               "detect-shadows", FALSE, "shadow-threshold", 0.7, "morph-size", 5, "min-blob-area",
+               42, "show-mask", TRUE, "method", 1, nullptr);
   gint history, morph, area, method;
-  gdouble var, rate, scale;
+  gdouble var, rate, scale, tau;
   gboolean shadows, show;
   g_object_get(e, "history", &history, "var-threshold", &var, "learning-rate", &rate, "scale",
-               &scale, "detect-shadows", &shadows, "morph-size", &morph, "min-blob-area", &area,
-               "show-mask", &show, "method", &method, nullptr);
+               &scale, "detect-shadows", &shadows, "shadow-threshold", &tau, "morph-size", &morph,
+               "min-blob-area", &area, "show-mask", &show, "method", &method, nullptr);
   EXPECT_EQ(history, 200);
   EXPECT_DOUBLE_EQ(var, 25.0);
   EXPECT_DOUBLE_EQ(rate, 0.01);
   EXPECT_DOUBLE_EQ(scale, 0.5);
   EXPECT_FALSE(shadows);
+  EXPECT_DOUBLE_EQ(tau, 0.7);
   EXPECT_EQ(morph, 5);
   EXPECT_EQ(area, 42);
   EXPECT_TRUE(show);
