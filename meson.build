@@ -39,10 +39,14 @@ cdata.set_quoted('GST_PACKAGE_NAME', 'gst-locomotion')
 cdata.set_quoted('GST_PACKAGE_ORIGIN', 'https://github.com/gst-locomotion/gst-locomotion')
 cdata.set_quoted('LOCOMOTION_DATADIR',
   join_paths(get_option('prefix'), get_option('datadir'), 'gst-locomotion'))
+# The default model where it lies in the source tree, for running from the build tree.
+cdata.set_quoted('LOCOMOTION_SOURCE_DATADIR', join_paths(meson.project_source_root(), 'data'))
 configure_file(output : 'config.h', configuration : cdata)
 config_inc = include_directories('.')
 
 subdir('src')
+install_data('data/locomotion-model.json',
+  install_dir : join_paths(get_option('datadir'), 'gst-locomotion'))
 subdir('gst-libs/gst/locomotion')
 subdir('gst')
 subdir('tools')

@@ -6,3 +6,11 @@ if get_option('tests').allowed()
     dependencies : [gstcheck_dep, gstapp_dep, gstvideo_dep, gstlocomotion_meta_dep,
       locomotion_core_dep])
 endif
+
+# Motion templates: match() speed per person-frame, and the tuning experiment (--tune).
+executable('locomotion-template-bench', 'template-bench.cpp',
+  dependencies : [locomotion_core_dep])
+
+# Decoding accuracy: one Markdown row per decoded file (bench/decode-bench.sh runs it).
+executable('locomotion-decode-score', 'decode-score.cpp',
+  dependencies : [locomotion_core_dep])

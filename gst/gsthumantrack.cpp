@@ -101,6 +101,7 @@ struct GstHumanTrackPrivate {
   double last_t = -1;
   bool warned_no_mask = false;
   bool sent_empty_hold = true;
+  bool camera_event_due = true; /* the camera event goes out before the next buffer */
   std::vector<locomotion::Blob> blobs;
   std::vector<GstLocoTrack> meta_tracks;
   std::vector<cv::Rect> hold;
@@ -286,6 +287,7 @@ gst_human_track_set_property (
     case PROP_FRAMERATE:
       p->fps_n = gst_value_get_fraction_numerator (value);
       p->fps_d = gst_value_get_fraction_denominator (value);
+      p->camera_event_due = true;
       break;
     case PROP_MIN_HEIGHT:
       p->min_height = g_value_get_double (value);
@@ -419,6 +421,7 @@ gst_human_track_set_caps (GstBaseTransform *trans, GstCaps *incaps, GstCaps *out
   }
   GST_OBJECT_LOCK (self);
   p->tracker_dirty = true;
+  p->camera_event_due = true;
   GST_OBJECT_UNLOCK (self);
   return TRUE;
 }
@@ -501,7 +504,14 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
     }
     const gint fps_n = p->fps_n, fps_d = p->fps_d;
     const bool hold = p->hold_background;
+    const bool send_camera = p->camera_event_due;
+    p->camera_event_due = false;
     GST_OBJECT_UNLOCK (self);
+
+    /* The elements after us (locomotiondecode) project with the same camera and frame rate. */
+    if (send_camera)
+      gst_pad_push_event (GST_BASE_TRANSFORM_SRC_PAD (trans),
+          loco_camera_event_new (*p->camera, fps_n, fps_n > 0 ? fps_d : 1));
 
     double t;
     if (!gst_human_track_time (self, buf, fps_n, fps_d, t)) {

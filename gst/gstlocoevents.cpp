@@ -1,4 +1,4 @@
-/* gst-locomotion: the upstream event by which humantrack tells bgsub where people stand.
+/* gst-locomotion: the custom events between the elements.
  * Copyright (C) 2026 gst-locomotion developers
  * SPDX-License-Identifier: LGPL-2.1-or-later
  */
@@ -44,6 +44,76 @@ loco_hold_regions_event_parse (
     for (guint k = 0; k < 4; k++)
       v[k] = g_value_get_int (gst_value_array_get_value (list, i * 4 + k));
     regions.emplace_back (v[0], v[1], v[2], v[3]);
+  }
+  return TRUE;
+}
+
+static void
+loco_set_doubles (GstStructure *s, const char *field, const double *v, size_t n)
+{
+  GValue list = G_VALUE_INIT;
+  gst_value_array_init (&list, n);
+  for (size_t i = 0; i < n; i++) {
+    GValue dv = G_VALUE_INIT;
+    g_value_init (&dv, G_TYPE_DOUBLE);
+    g_value_set_double (&dv, v[i]);
+    gst_value_array_append_and_take_value (&list, &dv);
+  }
+  gst_structure_take_value (s, field, &list);
+}
+
+static bool
+loco_get_doubles (const GstStructure *s, const char *field, std::vector<double> &out)
+{
+  const GValue *list = gst_structure_get_value (s, field);
+  if (!list || !GST_VALUE_HOLDS_ARRAY (list))
+    return false;
+  out.clear ();
+  for (guint i = 0; i < gst_value_array_get_size (list); i++) {
+    const GValue *v = gst_value_array_get_value (list, i);
+    if (!G_VALUE_HOLDS_DOUBLE (v))
+      return false;
+    out.push_back (g_value_get_double (v));
+  }
+  return true;
+}
+
+GstEvent *
+loco_camera_event_new (const locomotion::Camera &camera, int fps_n, int fps_d)
+{
+  GstStructure *s = gst_structure_new (LOCO_CAMERA_EVENT, "image-width", G_TYPE_INT,
+      camera.image_size ().width, "image-height", G_TYPE_INT, camera.image_size ().height,
+      "framerate", GST_TYPE_FRACTION, fps_n, fps_n > 0 ? fps_d : 1, NULL);
+  loco_set_doubles (s, "camera-matrix", camera.camera_matrix ().val, 9);
+  loco_set_doubles (s, "distortion", camera.distortion ().data (), camera.distortion ().size ());
+  loco_set_doubles (s, "rvec", camera.rvec ().val, 3);
+  loco_set_doubles (s, "tvec", camera.tvec ().val, 3);
+  return gst_event_new_custom (GST_EVENT_CUSTOM_DOWNSTREAM_STICKY, s);
+}
+
+gboolean
+loco_camera_event_parse (
+    GstEvent *event, std::unique_ptr<locomotion::Camera> &camera, int &fps_n, int &fps_d)
+{
+  if (GST_EVENT_TYPE (event) != GST_EVENT_CUSTOM_DOWNSTREAM_STICKY)
+    return FALSE;
+  const GstStructure *s = gst_event_get_structure (event);
+  if (!s || !gst_structure_has_name (s, LOCO_CAMERA_EVENT))
+    return FALSE;
+  int w, h;
+  std::vector<double> k, dist, rvec, tvec;
+  if (!gst_structure_get_int (s, "image-width", &w) ||
+      !gst_structure_get_int (s, "image-height", &h) ||
+      !gst_structure_get_fraction (s, "framerate", &fps_n, &fps_d) ||
+      !loco_get_doubles (s, "camera-matrix", k) || k.size () != 9 ||
+      !loco_get_doubles (s, "distortion", dist) || !loco_get_doubles (s, "rvec", rvec) ||
+      rvec.size () != 3 || !loco_get_doubles (s, "tvec", tvec) || tvec.size () != 3)
+    return FALSE;
+  try {
+    camera = std::make_unique<locomotion::Camera> (cv::Size (w, h), cv::Matx33d (k.data ()), dist,
+        cv::Vec3d (rvec.data ()), cv::Vec3d (tvec.data ()));
+  } catch (const std::exception &) {
+    return FALSE;
   }
   return TRUE;
 }

@@ -4,8 +4,10 @@ plugin_sources = files(
   'gsthumantrack.cpp',
   'gstlocoevents.cpp',
   'gstlocoframe.cpp',
+  'gstlocomotiondecode.cpp',
   'gstlocopool.cpp',
   'gstmotionflow.cpp',
+  'gstskeletonoverlay.cpp',
   'plugin.cpp',
 )
 

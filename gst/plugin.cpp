@@ -8,7 +8,9 @@
 
 #include "gstbgsub.h"
 #include "gsthumantrack.h"
+#include "gstlocomotiondecode.h"
 #include "gstmotionflow.h"
+#include "gstskeletonoverlay.h"
 
 #include <gst/locomotion/locomotion.h>
 
@@ -20,7 +22,9 @@ plugin_init (GstPlugin *plugin)
   gst_loco_metas_init ();
   ret |= GST_ELEMENT_REGISTER (bgsub, plugin);
   ret |= GST_ELEMENT_REGISTER (humantrack, plugin);
+  ret |= GST_ELEMENT_REGISTER (locomotiondecode, plugin);
   ret |= GST_ELEMENT_REGISTER (motionflow, plugin);
+  ret |= GST_ELEMENT_REGISTER (skeletonoverlay, plugin);
   return ret;
 }
 

@@ -13,20 +13,27 @@ test_env.set('GST_DEBUG', '*:2')
 core_tests = [
   'background',
   'bvh',
+  'bvh_writer',
   'camera',
   'flow',
   'cycles',
+  'decode_metrics',
   'hfsm',
   'model',
+  'motion_template',
+  'overlay',
   'person_detector',
+  'phase_fit',
   'speed_prior',
   'states',
   'synth',
+  'timeline',
   'track_metrics',
   'tracker',
   'tracker_assignment',
   'tracker_kalman',
   'tsai',
+  'viterbi',
 ]
 
 foreach t : core_tests

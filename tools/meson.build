@@ -3,6 +3,10 @@ executable('locomotion-model', 'locomotion-model.cpp',
   dependencies : [locomotion_core_dep],
   install : true)
 
-executable('locomotion-scene', 'locomotion-scene.cpp',
+locomotion_scene = executable('locomotion-scene', 'locomotion-scene.cpp',
+  dependencies : [locomotion_core_dep],
+  install : true)
+
+executable('locomotion-timeline', 'locomotion-timeline.cpp',
   dependencies : [locomotion_core_dep],
   install : true)

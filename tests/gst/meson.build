@@ -5,10 +5,13 @@ gst_test_utils = static_library('loco-test-utils', 'loco_test_utils.cpp',
 
 gst_tests = [
   'bgsub',
+  'decode_pipeline',
   'humantrack',
+  'locomotiondecode',
   'metas',
   'motionflow',
   'pipeline',
+  'skeletonoverlay',
 ]
 
 foreach t : gst_tests

@@ -1,0 +1,119 @@
+#!/bin/sh
+# Decoding accuracy on every benchmark scene (bench/scenes/*.json): renders the scene if needed,
+# runs the whole chain bgsub ! humantrack ! motionflow ! locomotiondecode with gst-launch-1.0,
+# with latency 0 and with the default latency (phase smoothing on), and prints per scene a
+# Markdown table (locomotion-decode-score) with a row per configuration: latency 0, default
+# latency, offline (whole-sequence Viterbi at EOS), offline + smoothed phase. The first row scores
+# the truth against itself, a check of the scoring (it must read 100 %).
+# Usage: bench/decode-bench.sh [BUILD_DIR] [OUT_DIR] [SCENE...]
+#   BUILD_DIR  meson build folder (default: build)
+#   OUT_DIR    one folder per scene with the video, truth and decoded files
+#              (default: BUILD_DIR/bench-scenes, shared with render-scenes.sh and track-bench.sh)
+#   SCENE      names of bench/scenes/*.json to run, without .json (default: all)
+# The motion capture comes from $LOCOMOTION_SHARED_DIR/mocap (default: ../shared next to the
+# source tree).
+set -eu
+here=$(cd "$(dirname "$0")" && pwd)
+source_dir=$(dirname "$here")
+build=${1:-"$source_dir/build"}
+out=${2:-"$build/bench-scenes"}
+if [ $# -gt 2 ]; then shift 2; else set --; fi
+: "${LOCOMOTION_SHARED_DIR:=$(dirname "$source_dir")/shared}"
+export LOCOMOTION_SHARED_DIR
+export GST_PLUGIN_PATH="$build/gst${GST_PLUGIN_PATH:+:$GST_PLUGIN_PATH}"
+
+fail() {
+  echo "decode-bench.sh: $*" >&2
+  exit 2
+}
+
+scene_tool="$build/tools/locomotion-scene"
+score="$build/bench/locomotion-decode-score"
+for tool in "$scene_tool" "$score"; do
+  [ -x "$tool" ] || fail "$tool not found; build first (ninja -C $build)"
+done
+command -v gst-launch-1.0 >/dev/null 2>&1 ||
+  fail "gst-launch-1.0 not found; install gstreamer1.0-tools"
+have_decoder=yes
+if ! gst-inspect-1.0 locomotiondecode >/dev/null 2>&1; then
+  have_decoder=no
+  echo "decode-bench.sh: the element locomotiondecode is not in $build/gst (is the plugin" \
+    "built?); only the truth self-check rows are printed" >&2
+fi
+
+# The scene's frame rate: its "fps" key, 25 when absent (as locomotion-scene reads it).
+scene_fps() {
+  fps=$(sed -n 's/.*"fps"[[:space:]]*:[[:space:]]*\([0-9.][0-9.]*\).*/\1/p' "$1" | head -n 1)
+  echo "${fps:-25}"
+}
+
+# run_chain SCENE_DIR LOG PROPERTY...: the whole chain on a scene folder's video, the given
+# properties set on locomotiondecode, gst-launch's output in LOG.
+run_chain() {
+  chain_dir=$1
+  chain_log=$2
+  shift 2
+  if ! gst-launch-1.0 -q filesrc location="$chain_dir/video.avi" ! decodebin ! videoconvert ! \
+    bgsub ! humantrack camera="$chain_dir/camera.yml" ! motionflow ! locomotiondecode "$@" ! \
+    fakesink >"$chain_log" 2>&1; then
+    echo "decode-bench.sh: the chain failed on $chain_dir (locomotiondecode $*);" \
+      "last lines of $chain_log:" >&2
+    tail -n 20 "$chain_log" >&2
+    return 1
+  fi
+}
+
+if [ $# -eq 0 ]; then
+  set -- "$here"/scenes/*.json
+else
+  for name in "$@"; do
+    [ -f "$here/scenes/$name.json" ] || fail "no scene $here/scenes/$name.json"
+  done
+fi
+
+status=0
+for scene in "$@"; do
+  [ -f "$scene" ] || scene="$here/scenes/$scene.json"
+  name=$(basename "$scene" .json)
+  dir="$out/$name"
+  fps=$(scene_fps "$scene")
+  if [ ! -s "$dir/truth.jsonl" ] || [ ! -s "$dir/video.avi" ] ||
+    [ -n "$(find "$scene" -newer "$dir/truth.jsonl")" ]; then
+    echo "decode-bench.sh: rendering $name" >&2
+    if ! "$scene_tool" render "$scene" -o "$dir" >/dev/null; then
+      echo "decode-bench.sh: rendering $scene FAILED" >&2
+      status=1
+      continue
+    fi
+  fi
+  echo
+  echo "### $name ($fps fps)"
+  echo
+  "$score" --header
+  "$score" "$dir/truth.jsonl" "$dir/truth.jsonl" --fps "$fps" --label "truth vs truth (check)" ||
+    status=1
+  [ "$have_decoder" = yes ] || { status=3; continue; }
+  rm -f "$dir"/decode-lat0.jsonl "$dir"/decode-offline.jsonl "$dir"/decode-default.jsonl \
+    "$dir"/decode-offline-smooth.jsonl
+  if ! run_chain "$dir" "$dir/decode-lat0.log" latency=0 \
+    json-location="$dir/decode-lat0.jsonl" offline-json-location="$dir/decode-offline.jsonl"; then
+    status=1
+    continue
+  fi
+  if ! run_chain "$dir" "$dir/decode-default.log" json-location="$dir/decode-default.jsonl" \
+    smooth-phase=true offline-json-location="$dir/decode-offline-smooth.jsonl"; then
+    status=1
+    continue
+  fi
+  for run in "lat0:latency 0" "default:default latency" "offline:offline" \
+    "offline-smooth:offline + smooth phase"; do
+    file="$dir/decode-${run%%:*}.jsonl"
+    if [ ! -s "$file" ]; then
+      echo "decode-bench.sh: $file was not written by locomotiondecode" >&2
+      status=1
+      continue
+    fi
+    "$score" "$dir/truth.jsonl" "$file" --fps "$fps" --label "${run#*:}" || status=1
+  done
+done
+exit $status

@@ -1,0 +1,1005 @@
+/* gst-locomotion: walk, run or stand, gait phase and 3D pose of each tracked person
+ * Copyright (C) 2026 gst-locomotion developers
+ *
+ * This library is free software; you can redistribute it and/or modify it under the terms of the
+ * GNU Library General Public License as published by the Free Software Foundation; either
+ * version 2 of the License, or (at your option) any later version.
+ */
+
+/**
+ * SECTION:element-locomotiondecode
+ * @title: locomotiondecode
+ *
+ * Tracking as recognition (Zhao & Nevatia 2002): for every person that `humantrack` follows
+ * (#GstLocoTrackMeta), the 32 walking and running motion templates of a motion-capture model are
+ * rendered at the person's ground position, height and heading, compared with the optical flow
+ * that `motionflow` measured on the person's legs (#GstLocoFlowMeta), and decoded by Viterbi in a
+ * hierarchical state machine of walk, run and stand with 16 gait phases each. Each frame leaves
+ * with a #GstLocoStateMeta: per track the mode, phase, state (0-15 walk, 16-31 run, 32 stand),
+ * the state's posterior as confidence, and the decoded pose as 3D joints (metres) and their
+ * projection (pixels).
+ *
+ * A frame waits for `latency` later frames before it leaves, so that its decision sees what
+ * follows (fixed-lag Viterbi); the element adds that delay to the latency query. `latency=0`
+ * gives the filtered estimate with no delay. At EOS the held frames leave with their decisions; a
+ * flushing seek drops them and restarts every track.
+ *
+ * The camera and the true frame rate come from `humantrack` (a sticky event), so usually nothing
+ * needs setting; `camera` and `framerate` override them when the tracks come from elsewhere.
+ *
+ * Results can also be written as JSON Lines (`json-location`, a line per frame as frames leave;
+ * `offline-json-location`, whole-sequence decoding at EOS, optionally with the linear phase fit
+ * of the paper's Sec. 2.4: `smooth-phase`), and as one BVH file per track (`bvh-location`). A
+ * `locomotion-mode-changed` message is posted on the bus when a track's mode changes (and when
+ * its first decision leaves).
+ *
+ * ## Example launch line
+ * |[
+ * gst-launch-1.0 -m filesrc location=walk.avi ! decodebin ! videoconvert ! bgsub ! \
+ *     humantrack camera=camera.yml ! motionflow ! locomotiondecode json-location=out.jsonl ! \
+ *     fakesink
+ * ]| prints a message whenever someone starts or stops walking or running and writes every
+ * frame's decisions to out.jsonl.
+ */
+
+#ifdef HAVE_CONFIG_H
+#include "config.h"
+#endif
+
+#include "gstlocomotiondecode.h"
+#include "gstlocoevents.h"
+
+#include <gst/locomotion/locomotion.h>
+#include <gst/video/video.h>
+#include <locomotion/bvh_writer.hpp>
+#include <locomotion/decoded_json.hpp>
+#include <locomotion/decoder.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <fstream>
+#include <map>
+#include <memory>
+#include <string>
+#include <vector>
+
+GST_DEBUG_CATEGORY_STATIC (gst_locomotion_decode_debug);
+#define GST_CAT_DEFAULT gst_locomotion_decode_debug
+
+enum {
+  PROP_0,
+  PROP_MODEL,
+  PROP_CAMERA,
+  PROP_FRAMERATE,
+  PROP_LATENCY,
+  PROP_SIGMA,
+  PROP_SPEED_PRIOR,
+  PROP_JSON_LOCATION,
+  PROP_OFFLINE_JSON_LOCATION,
+  PROP_SMOOTH_PHASE,
+  PROP_BVH_LOCATION,
+};
+
+#define DEFAULT_PROP_LATENCY 12
+#define DEFAULT_PROP_SIGMA 0.15
+#define DEFAULT_PROP_SPEED_PRIOR TRUE
+#define DEFAULT_PROP_SMOOTH_PHASE FALSE
+
+/* Where the default model is looked for: installed, then in the source tree. */
+static const char *const default_models[] = {
+  LOCOMOTION_DATADIR "/locomotion-model.json",
+  LOCOMOTION_SOURCE_DATADIR "/locomotion-model.json",
+};
+
+struct GstLocomotionDecodePrivate {
+  /* Properties (under the object lock). */
+  std::string model_path, camera_path, json_path, offline_path, bvh_path;
+  gint fps_n = 0, fps_d = 1;
+  guint latency = DEFAULT_PROP_LATENCY;
+  double sigma = DEFAULT_PROP_SIGMA;
+  bool speed_prior = DEFAULT_PROP_SPEED_PRIOR;
+  bool smooth_phase = DEFAULT_PROP_SMOOTH_PHASE;
+
+  /* Set up at start. */
+  std::unique_ptr<locomotion::LocomotionModel> model;
+  std::unique_ptr<locomotion::Camera> own_camera; /* from the camera property, as loaded */
+  std::ofstream json, offline;
+
+  /* Streaming state. */
+  std::unique_ptr<locomotion::Camera> upstream_camera; /* from humantrack's event */
+  gint upstream_fps_n = 0, upstream_fps_d = 1;
+  GstVideoInfo info;
+  bool have_info = false;
+  std::unique_ptr<locomotion::Camera> camera; /* for the negotiated frame size */
+  std::unique_ptr<locomotion::LocomotionDecoder> decoder;
+  double fps = 0;
+  /* Buffers waiting for their decision, and the serialized events between them, in order. */
+  std::deque<GstMiniObject *> held;
+  gint64 frame = 0;
+  std::vector<gint64> pts_of_frame; /* for the offline output: -1 where none */
+  gint64 first_frame = 0;
+  std::map<int, locomotion::Mode> last_mode;
+  bool warned_no_tracks = false, warned_no_flow = false, warned_camera = false;
+  /* Per-frame scratch, reused. */
+  std::vector<locomotion::FlowField> flows;
+  std::vector<locomotion::TrackObservation> observations;
+  std::vector<GstLocoState> states;
+};
+
+struct _GstLocomotionDecode {
+  GstElement parent;
+  GstPad *sinkpad, *srcpad;
+  GstLocomotionDecodePrivate *priv;
+};
+
+#define gst_locomotion_decode_parent_class parent_class
+G_DEFINE_TYPE (GstLocomotionDecode, gst_locomotion_decode, GST_TYPE_ELEMENT);
+GST_ELEMENT_REGISTER_DEFINE (
+    locomotiondecode, "locomotiondecode", GST_RANK_NONE, GST_TYPE_LOCOMOTION_DECODE);
+
+static GstStaticPadTemplate sink_template = GST_STATIC_PAD_TEMPLATE (
+    "sink", GST_PAD_SINK, GST_PAD_ALWAYS, GST_STATIC_CAPS ("video/x-raw(ANY)"));
+static GstStaticPadTemplate src_template = GST_STATIC_PAD_TEMPLATE (
+    "src", GST_PAD_SRC, GST_PAD_ALWAYS, GST_STATIC_CAPS ("video/x-raw(ANY)"));
+
+static void gst_locomotion_decode_set_property (
+    GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec);
+static void gst_locomotion_decode_get_property (
+    GObject *object, guint prop_id, GValue *value, GParamSpec *pspec);
+static void gst_locomotion_decode_finalize (GObject *object);
+static GstStateChangeReturn gst_locomotion_decode_change_state (
+    GstElement *element, GstStateChange transition);
+static GstFlowReturn gst_locomotion_decode_chain (GstPad *pad, GstObject *parent, GstBuffer *buf);
+static gboolean gst_locomotion_decode_sink_event (GstPad *pad, GstObject *parent, GstEvent *event);
+static gboolean gst_locomotion_decode_src_query (GstPad *pad, GstObject *parent, GstQuery *query);
+
+static void
+gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
+{
+  GObjectClass *gobject_class = G_OBJECT_CLASS (klass);
+  GstElementClass *element_class = GST_ELEMENT_CLASS (klass);
+  const GParamFlags flags = (GParamFlags)(G_PARAM_READWRITE | G_PARAM_STATIC_STRINGS);
+  const GParamFlags ready = (GParamFlags)(flags | GST_PARAM_MUTABLE_READY);
+
+  gobject_class->set_property = gst_locomotion_decode_set_property;
+  gobject_class->get_property = gst_locomotion_decode_get_property;
+  gobject_class->finalize = gst_locomotion_decode_finalize;
+
+  /**
+   * GstLocomotionDecode:model:
+   *
+   * The locomotion model file.
+   */
+  g_object_class_install_property (gobject_class, PROP_MODEL,
+      g_param_spec_string ("model", "Model file",
+          "Locomotion model (JSON, written by locomotion-model build from BVH motion capture); "
+          "unset: the default model built from CMU motion capture, installed "
+          "in " LOCOMOTION_DATADIR,
+          NULL, ready));
+  /**
+   * GstLocomotionDecode:camera:
+   *
+   * A camera file overriding the camera humantrack used.
+   */
+  g_object_class_install_property (gobject_class, PROP_CAMERA,
+      g_param_spec_string ("camera", "Camera file",
+          "Camera calibration file (as humantrack's camera property); unset: the camera that "
+          "humantrack upstream announces, else a default camera 4 m up, tilted 25 degrees down",
+          NULL, ready));
+  /**
+   * GstLocomotionDecode:framerate:
+   *
+   * The true frame rate, where neither humantrack nor the caps say it right.
+   */
+  g_object_class_install_property (gobject_class, PROP_FRAMERATE,
+      gst_param_spec_fraction ("framerate", "Frame rate",
+          "The rate at which the frames were captured (sets the gait phase rate per frame); "
+          "0/1: humantrack's framerate, else the caps",
+          0, 1, G_MAXINT, 1, 0, 1, ready));
+  /**
+   * GstLocomotionDecode:latency:
+   *
+   * Frames a decision waits for later evidence.
+   */
+  g_object_class_install_property (gobject_class, PROP_LATENCY,
+      g_param_spec_uint ("latency", "Latency",
+          "Frames each buffer is held so that its decision sees the frames after it (fixed-lag "
+          "Viterbi); added to the pipeline latency. 0: the filtered estimate, no delay",
+          0, 10000, DEFAULT_PROP_LATENCY, ready));
+  /**
+   * GstLocomotionDecode:sigma:
+   *
+   * Spread of the template distance.
+   */
+  g_object_class_install_property (gobject_class, PROP_SIGMA,
+      g_param_spec_double ("sigma", "Sigma",
+          "Standard deviation of the Gaussian likelihood of the motion-template distance; with "
+          "P(observation | stand) = 1 it sets how well the templates must match before a person "
+          "counts as moving (smaller: stricter)",
+          0.01, 10.0, DEFAULT_PROP_SIGMA, ready));
+  /**
+   * GstLocomotionDecode:speed-prior:
+   *
+   * Whether the body's ground speed weighs in.
+   */
+  g_object_class_install_property (gobject_class, PROP_SPEED_PRIOR,
+      g_param_spec_boolean ("speed-prior", "Speed prior",
+          "Weigh the tracked ground speed by the published walking and running speed "
+          "distributions; false for treadmill footage, where the body does not move",
+          DEFAULT_PROP_SPEED_PRIOR, ready));
+  /**
+   * GstLocomotionDecode:json-location:
+   *
+   * JSON Lines file of the streaming decisions.
+   */
+  g_object_class_install_property (gobject_class, PROP_JSON_LOCATION,
+      g_param_spec_string ("json-location", "JSON Lines file",
+          "Write one JSON line per frame (frame, pts, and per track id, bbox, ground, height, "
+          "speed, heading, mode, phase, state, confidence, phi, joints2d, joints3d) as frames "
+          "leave; unset: none",
+          NULL, ready));
+  /**
+   * GstLocomotionDecode:offline-json-location:
+   *
+   * JSON Lines file of the whole-sequence decoding.
+   */
+  g_object_class_install_property (gobject_class, PROP_OFFLINE_JSON_LOCATION,
+      g_param_spec_string ("offline-json-location", "Offline JSON Lines file",
+          "At EOS, write every frame decoded on each track's best path over its whole life "
+          "(as json-location's lines); unset: none",
+          NULL, ready));
+  /**
+   * GstLocomotionDecode:smooth-phase:
+   *
+   * Linear phase fit of the offline output.
+   */
+  g_object_class_install_property (gobject_class, PROP_SMOOTH_PHASE,
+      g_param_spec_boolean ("smooth-phase", "Smooth phase",
+          "In the whole-sequence outputs (offline-json-location, bvh-location), fit the phase of "
+          "each walk or run segment by a line (the paper's Sec. 2.4) and interpolate the poses",
+          DEFAULT_PROP_SMOOTH_PHASE, ready));
+  /**
+   * GstLocomotionDecode:bvh-location:
+   *
+   * BVH files of the tracks' recovered motion.
+   */
+  g_object_class_install_property (gobject_class, PROP_BVH_LOCATION,
+      g_param_spec_string ("bvh-location", "BVH file pattern",
+          "At EOS, write each track's recovered motion (root along its ground path, joints of "
+          "the decoded poses) as BVH; %u in the name is replaced by the track id (without %u, "
+          "-ID is put before the extension); unset: none",
+          NULL, ready));
+
+  gst_element_class_set_static_metadata (element_class, "Locomotion decoder", "Analyzer/Video",
+      "Decodes walk, run or stand, the gait phase and the 3D pose of each tracked person from "
+      "motion templates and Viterbi in a hierarchical state machine",
+      "gst-locomotion developers");
+  gst_element_class_add_static_pad_template (element_class, &sink_template);
+  gst_element_class_add_static_pad_template (element_class, &src_template);
+  element_class->change_state = GST_DEBUG_FUNCPTR (gst_locomotion_decode_change_state);
+
+  GST_DEBUG_CATEGORY_INIT (
+      gst_locomotion_decode_debug, "locomotiondecode", 0, "Locomotion decoder");
+}
+
+static void
+gst_locomotion_decode_init (GstLocomotionDecode *self)
+{
+  self->priv = new GstLocomotionDecodePrivate ();
+  gst_video_info_init (&self->priv->info);
+
+  self->sinkpad = gst_pad_new_from_static_template (&sink_template, "sink");
+  gst_pad_set_chain_function (self->sinkpad, GST_DEBUG_FUNCPTR (gst_locomotion_decode_chain));
+  gst_pad_set_event_function (self->sinkpad, GST_DEBUG_FUNCPTR (gst_locomotion_decode_sink_event));
+  GST_PAD_SET_PROXY_CAPS (self->sinkpad);
+  GST_PAD_SET_PROXY_ALLOCATION (self->sinkpad);
+  gst_element_add_pad (GST_ELEMENT (self), self->sinkpad);
+
+  self->srcpad = gst_pad_new_from_static_template (&src_template, "src");
+  gst_pad_set_query_function (self->srcpad, GST_DEBUG_FUNCPTR (gst_locomotion_decode_src_query));
+  GST_PAD_SET_PROXY_CAPS (self->srcpad);
+  GST_PAD_SET_PROXY_SCHEDULING (self->srcpad);
+  gst_element_add_pad (GST_ELEMENT (self), self->srcpad);
+}
+
+static void
+gst_locomotion_decode_finalize (GObject *object)
+{
+  GstLocomotionDecode *self = GST_LOCOMOTION_DECODE (object);
+  for (GstMiniObject *o : self->priv->held)
+    gst_mini_object_unref (o);
+  delete self->priv;
+  self->priv = nullptr;
+  G_OBJECT_CLASS (parent_class)->finalize (object);
+}
+
+static void
+set_path (std::string &to, const GValue *value)
+{
+  const gchar *s = g_value_get_string (value);
+  to = s ? s : "";
+}
+
+static void
+get_path (const std::string &from, GValue *value)
+{
+  g_value_set_string (value, from.empty () ? NULL : from.c_str ());
+}
+
+static void
+gst_locomotion_decode_set_property (
+    GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec)
+{
+  GstLocomotionDecode *self = GST_LOCOMOTION_DECODE (object);
+  GstLocomotionDecodePrivate *p = self->priv;
+  bool latency_changed = false;
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_MODEL:
+      set_path (p->model_path, value);
+      break;
+    case PROP_CAMERA:
+      set_path (p->camera_path, value);
+      break;
+    case PROP_FRAMERATE:
+      p->fps_n = gst_value_get_fraction_numerator (value);
+      p->fps_d = gst_value_get_fraction_denominator (value);
+      break;
+    case PROP_LATENCY:
+      latency_changed = p->latency != g_value_get_uint (value);
+      p->latency = g_value_get_uint (value);
+      break;
+    case PROP_SIGMA:
+      p->sigma = g_value_get_double (value);
+      break;
+    case PROP_SPEED_PRIOR:
+      p->speed_prior = g_value_get_boolean (value);
+      break;
+    case PROP_JSON_LOCATION:
+      set_path (p->json_path, value);
+      break;
+    case PROP_OFFLINE_JSON_LOCATION:
+      set_path (p->offline_path, value);
+      break;
+    case PROP_SMOOTH_PHASE:
+      p->smooth_phase = g_value_get_boolean (value);
+      break;
+    case PROP_BVH_LOCATION:
+      set_path (p->bvh_path, value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+  if (latency_changed)
+    gst_element_post_message (GST_ELEMENT (self), gst_message_new_latency (GST_OBJECT (self)));
+}
+
+static void
+gst_locomotion_decode_get_property (
+    GObject *object, guint prop_id, GValue *value, GParamSpec *pspec)
+{
+  GstLocomotionDecode *self = GST_LOCOMOTION_DECODE (object);
+  GstLocomotionDecodePrivate *p = self->priv;
+
+  GST_OBJECT_LOCK (self);
+  switch (prop_id) {
+    case PROP_MODEL:
+      get_path (p->model_path, value);
+      break;
+    case PROP_CAMERA:
+      get_path (p->camera_path, value);
+      break;
+    case PROP_FRAMERATE:
+      gst_value_set_fraction (value, p->fps_n, p->fps_d);
+      break;
+    case PROP_LATENCY:
+      g_value_set_uint (value, p->latency);
+      break;
+    case PROP_SIGMA:
+      g_value_set_double (value, p->sigma);
+      break;
+    case PROP_SPEED_PRIOR:
+      g_value_set_boolean (value, p->speed_prior);
+      break;
+    case PROP_JSON_LOCATION:
+      get_path (p->json_path, value);
+      break;
+    case PROP_OFFLINE_JSON_LOCATION:
+      get_path (p->offline_path, value);
+      break;
+    case PROP_SMOOTH_PHASE:
+      g_value_set_boolean (value, p->smooth_phase);
+      break;
+    case PROP_BVH_LOCATION:
+      get_path (p->bvh_path, value);
+      break;
+    default:
+      G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
+      break;
+  }
+  GST_OBJECT_UNLOCK (self);
+}
+
+/* Opens an output file at start, so that a bad path fails the pipeline before any frame. */
+static bool
+gst_locomotion_decode_open (
+    GstLocomotionDecode *self, std::ofstream &out, const std::string &path, const char *what)
+{
+  if (path.empty ())
+    return true;
+  out.open (path, std::ios::out | std::ios::trunc);
+  if (!out) {
+    GST_ELEMENT_ERROR (self, RESOURCE, OPEN_WRITE,
+        ("Cannot open the %s file \"%s\" for writing.", what, path.c_str ()),
+        ("Check that the folder exists and is writable, or unset the property."));
+    return false;
+  }
+  return true;
+}
+
+/* Loads the model, the camera file and opens the outputs. */
+static bool
+gst_locomotion_decode_start (GstLocomotionDecode *self)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  GST_OBJECT_LOCK (self);
+  std::string model_path = p->model_path;
+  const std::string camera_path = p->camera_path, json_path = p->json_path;
+  const std::string offline_path = p->offline_path;
+  GST_OBJECT_UNLOCK (self);
+
+  if (model_path.empty ()) {
+    for (const char *candidate : default_models)
+      if (g_file_test (candidate, G_FILE_TEST_IS_REGULAR)) {
+        model_path = candidate;
+        break;
+      }
+    if (model_path.empty ()) {
+      GST_ELEMENT_ERROR (self, RESOURCE, NOT_FOUND, ("The default locomotion model is missing."),
+          ("Looked for %s and %s; install gst-locomotion or set model=FILE.", default_models[0],
+              default_models[1]));
+      return false;
+    }
+  }
+  try {
+    p->model = std::make_unique<locomotion::LocomotionModel> (
+        locomotion::LocomotionModel::load (model_path));
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
+        ("Cannot use the locomotion model \"%s\".", model_path.c_str ()), ("%s", e.what ()));
+    return false;
+  }
+  GST_INFO_OBJECT (self, "model %s", model_path.c_str ());
+  p->own_camera.reset ();
+  if (!camera_path.empty ()) {
+    try {
+      p->own_camera = std::make_unique<locomotion::Camera> (locomotion::Camera::load (camera_path));
+    } catch (const std::exception &e) {
+      GST_ELEMENT_ERROR (self, RESOURCE, OPEN_READ,
+          ("Cannot use camera file \"%s\".", camera_path.c_str ()), ("%s", e.what ()));
+      return false;
+    }
+  }
+  return gst_locomotion_decode_open (self, p->json, json_path, "JSON Lines") &&
+         gst_locomotion_decode_open (self, p->offline, offline_path, "offline JSON Lines");
+}
+
+static void
+gst_locomotion_decode_drop_held (GstLocomotionDecodePrivate *p)
+{
+  for (GstMiniObject *o : p->held)
+    gst_mini_object_unref (o);
+  p->held.clear ();
+}
+
+static void
+gst_locomotion_decode_stop (GstLocomotionDecode *self)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  gst_locomotion_decode_drop_held (p);
+  p->decoder.reset ();
+  p->camera.reset ();
+  p->upstream_camera.reset ();
+  p->upstream_fps_n = 0;
+  p->have_info = false;
+  p->frame = 0;
+  p->first_frame = 0;
+  p->pts_of_frame.clear ();
+  p->last_mode.clear ();
+  p->warned_no_tracks = p->warned_no_flow = p->warned_camera = false;
+  if (p->json.is_open ())
+    p->json.close ();
+  if (p->offline.is_open ())
+    p->offline.close ();
+}
+
+static GstStateChangeReturn
+gst_locomotion_decode_change_state (GstElement *element, GstStateChange transition)
+{
+  GstLocomotionDecode *self = GST_LOCOMOTION_DECODE (element);
+  if (transition == GST_STATE_CHANGE_READY_TO_PAUSED && !gst_locomotion_decode_start (self))
+    return GST_STATE_CHANGE_FAILURE;
+  GstStateChangeReturn ret = GST_ELEMENT_CLASS (parent_class)->change_state (element, transition);
+  if (transition == GST_STATE_CHANGE_PAUSED_TO_READY)
+    gst_locomotion_decode_stop (self);
+  return ret;
+}
+
+/* The frame rate in use: the property, else humantrack's, else the caps'; 0 if none. */
+static double
+gst_locomotion_decode_fps (GstLocomotionDecode *self)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  GST_OBJECT_LOCK (self);
+  const gint n = p->fps_n, d = p->fps_d;
+  GST_OBJECT_UNLOCK (self);
+  if (n > 0)
+    return (double)n / d;
+  if (p->upstream_fps_n > 0)
+    return (double)p->upstream_fps_n / p->upstream_fps_d;
+  if (p->have_info && GST_VIDEO_INFO_FPS_N (&p->info) > 0)
+    return (double)GST_VIDEO_INFO_FPS_N (&p->info) / GST_VIDEO_INFO_FPS_D (&p->info);
+  return 0;
+}
+
+/* Builds the decoder for the negotiated frame size; false after posting an error. */
+static bool
+gst_locomotion_decode_setup (GstLocomotionDecode *self)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  if (!p->have_info) {
+    GST_ELEMENT_ERROR (
+        self, CORE, NEGOTIATION, ("locomotiondecode got a buffer before caps."), (NULL));
+    return false;
+  }
+  const cv::Size size (GST_VIDEO_INFO_WIDTH (&p->info), GST_VIDEO_INFO_HEIGHT (&p->info));
+  p->fps = gst_locomotion_decode_fps (self);
+  if (!(p->fps > 0)) {
+    GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("locomotiondecode does not know the frame rate."),
+        ("Neither the caps nor humantrack give one: set framerate=N/D."));
+    return false;
+  }
+  try {
+    const locomotion::Camera *base =
+        p->own_camera ? p->own_camera.get () : p->upstream_camera.get ();
+    if (base) {
+      p->camera = std::make_unique<locomotion::Camera> (base->resized (size));
+    } else {
+      if (!p->warned_camera)
+        GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS, ("locomotiondecode has no camera."),
+            ("No humantrack upstream announced one and camera is unset: using a default camera "
+             "4 m up, tilted 25 degrees down; set camera=FILE."));
+      p->warned_camera = true;
+      p->camera = std::make_unique<locomotion::Camera> (locomotion::Camera::from_simple (
+          { size.width, size.height, 600.0 * size.width / 640.0, 4.0, 25.0, 0.0, 0.0 }));
+    }
+    locomotion::DecoderParams params;
+    GST_OBJECT_LOCK (self);
+    params.latency = (int)p->latency;
+    params.sigma = p->sigma;
+    params.speed.enabled = p->speed_prior;
+    params.keep_sequence = !p->offline_path.empty () || !p->bvh_path.empty ();
+    GST_OBJECT_UNLOCK (self);
+    p->decoder =
+        std::make_unique<locomotion::LocomotionDecoder> (*p->model, *p->camera, p->fps, params);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR (
+        self, LIBRARY, SETTINGS, ("locomotiondecode cannot start decoding."), ("%s", e.what ()));
+    return false;
+  }
+  p->first_frame = p->frame;
+  p->pts_of_frame.clear ();
+  GST_INFO_OBJECT (self, "decoding at %.3f fps, latency %u frames", p->fps, p->latency);
+  return true;
+}
+
+/* The observations of this buffer's confirmed and lost tracks. */
+static void
+gst_locomotion_decode_observe (GstLocomotionDecode *self, GstBuffer *buf)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  p->observations.clear ();
+  const GstLocoTrackMeta *tracks = gst_buffer_get_loco_track_meta (buf);
+  if (!tracks) {
+    if (!p->warned_no_tracks)
+      GST_ELEMENT_WARNING (self, STREAM, FAILED, ("locomotiondecode got frames without tracks."),
+          ("No GstLocoTrackMeta on the buffer: put bgsub ! humantrack ! motionflow before "
+           "locomotiondecode. Frames pass on undecoded."));
+    p->warned_no_tracks = true;
+    return;
+  }
+  const GstLocoFlowMeta *flow = gst_buffer_get_loco_flow_meta (buf);
+  if (!flow && tracks->n_tracks > 0 && !p->warned_no_flow) {
+    GST_ELEMENT_WARNING (self, STREAM, FAILED, ("locomotiondecode got tracks without flow."),
+        ("No GstLocoFlowMeta on the buffer: put motionflow before locomotiondecode. Without "
+         "flow only the speed tells walking from standing."));
+    p->warned_no_flow = true;
+  }
+  GstMapInfo map = GST_MAP_INFO_INIT;
+  const bool mapped = flow && flow->data && gst_buffer_map (flow->data, &map, GST_MAP_READ);
+  if (p->flows.size () < tracks->n_tracks)
+    p->flows.resize (tracks->n_tracks);
+  for (guint i = 0; i < tracks->n_tracks; i++) {
+    const GstLocoTrack &t = tracks->tracks[i];
+    if (t.status == GST_LOCO_TRACK_TENTATIVE)
+      continue;
+    locomotion::TrackObservation o;
+    o.id = (int)t.tracking_id;
+    o.bbox = cv::Rect ((int)std::lround (t.x), (int)std::lround (t.y), (int)std::lround (t.w),
+        (int)std::lround (t.h));
+    o.ground = Eigen::Vector2d (t.ground_x, t.ground_y);
+    o.velocity = Eigen::Vector2d (t.vx, t.vy);
+    o.height = t.height;
+    o.speed = t.speed;
+    o.heading = t.heading;
+    /* The feet where the person was seen in this frame (the box's bottom centre), not where the
+     * tracker's filter puts them: the templates are aligned on them. */
+    o.foot_px = cv::Point2d (t.x + 0.5 * t.w, t.y + t.h);
+    const GstLocoFlowField *field = mapped ? gst_loco_flow_meta_find (flow, t.tracking_id) : NULL;
+    if (field && field->cols > 0 && field->rows > 0) {
+      /* Into the core's grid; after videoscale the steps may be fractional: the grid is
+       * approximated by the nearest whole step. */
+      locomotion::FlowField &f = p->flows[p->observations.size ()];
+      f.step = std::max (1, (int)std::lround (field->step_x));
+      f.cols = (int)field->cols;
+      f.rows = (int)field->rows;
+      f.region = cv::Rect ((int)std::lround (field->x), (int)std::lround (field->y),
+          f.cols * f.step, f.rows * f.step);
+      f.vectors.resize ((size_t)f.cols * f.rows);
+      f.valid.resize ((size_t)f.cols * f.rows);
+      for (guint r = 0; r < field->rows; r++)
+        for (guint c = 0; c < field->cols; c++) {
+          gfloat dx, dy;
+          const size_t k = (size_t)r * f.cols + c;
+          f.valid[k] = gst_loco_flow_field_get_vector (flow, field, map.data, c, r, &dx, &dy);
+          f.vectors[k] = cv::Point2f (dx, dy);
+        }
+      o.flow = &f;
+    }
+    p->observations.push_back (o);
+  }
+  if (mapped)
+    gst_buffer_unmap (flow->data, &map);
+}
+
+static void
+gst_locomotion_decode_post_mode (GstLocomotionDecode *self, const locomotion::DecodedTrack &d,
+    const char *previous, gint64 frame, GstClockTime pts)
+{
+  GstStructure *s = gst_structure_new ("locomotion-mode-changed", "id", G_TYPE_UINT,
+      (guint)d.track.id, "frame", G_TYPE_INT64, frame, "timestamp", G_TYPE_UINT64, pts, "mode",
+      G_TYPE_STRING, locomotion::mode_name (d.mode), "previous-mode", G_TYPE_STRING, previous,
+      "state", G_TYPE_INT, d.state, "confidence", G_TYPE_DOUBLE, d.confidence, NULL);
+  gst_element_post_message (GST_ELEMENT (self), gst_message_new_element (GST_OBJECT (self), s));
+}
+
+/* Pushes the held events before the decided frame, then the frame with its state meta. */
+static GstFlowReturn
+gst_locomotion_decode_release (GstLocomotionDecode *self, const locomotion::DecodedFrame &d)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  while (!p->held.empty () && GST_IS_EVENT (p->held.front ())) {
+    GstEvent *event = GST_EVENT (p->held.front ());
+    p->held.pop_front ();
+    gst_pad_push_event (self->srcpad, event);
+  }
+  if (p->held.empty ()) {
+    GST_ELEMENT_ERROR (self, CORE, FAILED, ("locomotiondecode lost a held frame."),
+        ("frame %" G_GINT64_FORMAT " was decided but no buffer waits for it", d.frame));
+    return GST_FLOW_ERROR;
+  }
+  GstBuffer *buf = gst_buffer_make_writable (GST_BUFFER (p->held.front ()));
+  p->held.pop_front ();
+  const GstClockTime pts = GST_BUFFER_PTS (buf);
+
+  p->states.clear ();
+  for (const locomotion::DecodedTrack &t : d.tracks) {
+    GstLocoState s{};
+    s.tracking_id = (guint)t.track.id;
+    s.mode = (GstLocoMode)t.mode;
+    s.phase = (guint)t.phase;
+    s.state = (guint)t.state;
+    s.phi = (gfloat)t.phi;
+    s.confidence = (gfloat)t.confidence;
+    for (int j = 0; j < locomotion::kJointCount; j++) {
+      for (int k = 0; k < 3; k++)
+        s.joints3d[j][k] = (gfloat)t.joints3d.joints[(size_t)j][k];
+      s.joints2d[j][0] = (gfloat)t.joints2d[(size_t)j].x;
+      s.joints2d[j][1] = (gfloat)t.joints2d[(size_t)j].y;
+    }
+    p->states.push_back (s);
+
+    auto last = p->last_mode.find (t.track.id);
+    if (last == p->last_mode.end () || last->second != t.mode) {
+      gst_locomotion_decode_post_mode (self, t,
+          last == p->last_mode.end () ? "none" : locomotion::mode_name (last->second), d.frame,
+          pts);
+      p->last_mode[t.track.id] = t.mode;
+    }
+  }
+  /* Tracks gone from this frame start afresh if they come back. */
+  for (auto it = p->last_mode.begin (); it != p->last_mode.end ();)
+    it = std::any_of (d.tracks.begin (), d.tracks.end (),
+             [&] (const locomotion::DecodedTrack &t) { return t.track.id == it->first; })
+             ? std::next (it)
+             : p->last_mode.erase (it);
+  gst_buffer_add_loco_state_meta (buf, p->states.data (), p->states.size ());
+
+  if (p->json.is_open ()) {
+    p->json << locomotion::decoded_json_line (d, GST_CLOCK_TIME_IS_VALID (pts)
+                                                     ? std::optional<std::int64_t> ((gint64)pts)
+                                                     : std::nullopt)
+            << '\n';
+    p->json.flush ();
+    if (!p->json) {
+      gst_buffer_unref (buf);
+      GST_ELEMENT_ERROR (
+          self, RESOURCE, WRITE, ("Cannot write the JSON Lines file."), ("The disk may be full."));
+      return GST_FLOW_ERROR;
+    }
+  }
+  return gst_pad_push (self->srcpad, buf);
+}
+
+static GstFlowReturn
+gst_locomotion_decode_release_all (
+    GstLocomotionDecode *self, const std::vector<locomotion::DecodedFrame> &frames)
+{
+  GstFlowReturn ret = GST_FLOW_OK;
+  for (const locomotion::DecodedFrame &d : frames) {
+    const GstFlowReturn r = gst_locomotion_decode_release (self, d);
+    if (r != GST_FLOW_OK && ret == GST_FLOW_OK)
+      ret = r;
+  }
+  return ret;
+}
+
+/* The BVH file name of a track. */
+static std::string
+gst_locomotion_decode_bvh_name (const std::string &pattern, int id)
+{
+  const std::string n = std::to_string (id);
+  const size_t at = pattern.find ("%u");
+  if (at != std::string::npos)
+    return pattern.substr (0, at) + n + pattern.substr (at + 2);
+  const size_t dot = pattern.rfind ('.');
+  const size_t slash = pattern.rfind ('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
+    return pattern + "-" + n;
+  return pattern.substr (0, dot) + "-" + n + pattern.substr (dot);
+}
+
+/* Whole-sequence outputs at EOS. */
+static bool
+gst_locomotion_decode_write_offline (GstLocomotionDecode *self)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  GST_OBJECT_LOCK (self);
+  const bool smooth = p->smooth_phase;
+  const std::string bvh = p->bvh_path;
+  GST_OBJECT_UNLOCK (self);
+  if (!p->decoder || !p->decoder->params ().keep_sequence)
+    return true;
+  const std::vector<locomotion::DecodedFrame> frames = p->decoder->whole_sequence (smooth);
+  if (p->offline.is_open ()) {
+    for (const locomotion::DecodedFrame &d : frames) {
+      const size_t k = (size_t)(d.frame - p->first_frame);
+      const gint64 pts = k < p->pts_of_frame.size () ? p->pts_of_frame[k] : -1;
+      p->offline << locomotion::decoded_json_line (
+                        d, pts >= 0 ? std::optional<std::int64_t> (pts) : std::nullopt)
+                 << '\n';
+    }
+    p->offline.flush ();
+    if (!p->offline) {
+      GST_ELEMENT_ERROR (self, RESOURCE, WRITE, ("Cannot write the offline JSON Lines file."),
+          ("The disk may be full."));
+      return false;
+    }
+  }
+  if (!bvh.empty ()) {
+    std::map<int, std::vector<locomotion::BvhTrackFrame>> motion;
+    std::map<int, std::vector<double>> heights;
+    for (const locomotion::DecodedFrame &d : frames)
+      for (const locomotion::DecodedTrack &t : d.tracks) {
+        motion[t.track.id].push_back ({ t.mode, t.phi, t.track.ground, t.track.heading });
+        heights[t.track.id].push_back (t.track.height);
+      }
+    for (auto &[id, m] : motion) {
+      std::vector<double> &h = heights[id];
+      std::nth_element (h.begin (), h.begin () + h.size () / 2, h.end ());
+      const std::string path = gst_locomotion_decode_bvh_name (bvh, id);
+      try {
+        locomotion::write_bvh (
+            path, *p->model, std::clamp (h[h.size () / 2], 1.0, 2.3), 1.0 / p->fps, m);
+      } catch (const std::exception &e) {
+        GST_ELEMENT_ERROR (self, RESOURCE, WRITE,
+            ("Cannot write the BVH file \"%s\".", path.c_str ()), ("%s", e.what ()));
+        return false;
+      }
+      GST_INFO_OBJECT (self, "wrote %s (%zu frames)", path.c_str (), m.size ());
+    }
+  }
+  return true;
+}
+
+/* Decides and pushes every held frame (EOS, new caps or segment). */
+static GstFlowReturn
+gst_locomotion_decode_drain (GstLocomotionDecode *self)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  GstFlowReturn ret = GST_FLOW_OK;
+  if (p->decoder) {
+    try {
+      ret = gst_locomotion_decode_release_all (self, p->decoder->finish ());
+    } catch (const std::exception &e) {
+      GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Decoding failed."), ("%s", e.what ()));
+      ret = GST_FLOW_ERROR;
+    }
+  }
+  /* Events after the last frame. */
+  while (!p->held.empty () && GST_IS_EVENT (p->held.front ())) {
+    GstEvent *event = GST_EVENT (p->held.front ());
+    p->held.pop_front ();
+    gst_pad_push_event (self->srcpad, event);
+  }
+  gst_locomotion_decode_drop_held (p);
+  return ret;
+}
+
+static GstFlowReturn
+gst_locomotion_decode_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
+{
+  GstLocomotionDecode *self = GST_LOCOMOTION_DECODE (parent);
+  GstLocomotionDecodePrivate *p = self->priv;
+  (void)pad;
+
+  if (!p->decoder && !gst_locomotion_decode_setup (self)) {
+    gst_buffer_unref (buf);
+    return GST_FLOW_ERROR;
+  }
+  std::vector<locomotion::DecodedFrame> decided;
+  try {
+    gst_locomotion_decode_observe (self, buf);
+    decided = p->decoder->push (p->frame, p->observations);
+  } catch (const std::exception &e) {
+    gst_buffer_unref (buf);
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Decoding failed."), ("%s", e.what ()));
+    return GST_FLOW_ERROR;
+  }
+  if (gst_debug_category_get_threshold (GST_CAT_DEFAULT) >= GST_LEVEL_TRACE)
+    for (const locomotion::TrackObservation &o : p->observations)
+      if (const locomotion::TemplateMatch *m = p->decoder->last_match (o.id)) {
+        std::string ds;
+        for (double d : m->distance)
+          ds += " " + std::to_string (d).substr (0, 5);
+        GST_TRACE_OBJECT (self,
+            "frame %" G_GINT64_FORMAT " track %d: %d of %d samples valid, "
+            "best template %d, D:%s",
+            p->frame, o.id, m->valid_samples, m->samples, m->best (), ds.c_str ());
+      }
+  if (p->decoder->params ().keep_sequence)
+    p->pts_of_frame.push_back (
+        GST_BUFFER_PTS_IS_VALID (buf) ? (gint64)GST_BUFFER_PTS (buf) : (gint64)-1);
+  GST_LOG_OBJECT (self, "frame %" G_GINT64_FORMAT ": %zu tracks, %zu frames decided", p->frame,
+      p->observations.size (), decided.size ());
+  p->frame++;
+  p->held.push_back (GST_MINI_OBJECT_CAST (buf));
+  try {
+    return gst_locomotion_decode_release_all (self, decided);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Decoding failed."), ("%s", e.what ()));
+    return GST_FLOW_ERROR;
+  }
+}
+
+static gboolean
+gst_locomotion_decode_sink_event (GstPad *pad, GstObject *parent, GstEvent *event)
+{
+  GstLocomotionDecode *self = GST_LOCOMOTION_DECODE (parent);
+  GstLocomotionDecodePrivate *p = self->priv;
+
+  switch (GST_EVENT_TYPE (event)) {
+    case GST_EVENT_FLUSH_STOP:
+      /* A flushing seek: the held frames are gone and nobody is where they were. */
+      gst_locomotion_decode_drop_held (p);
+      if (p->decoder)
+        p->decoder->reset ();
+      p->first_frame = p->frame;
+      p->pts_of_frame.clear ();
+      p->last_mode.clear ();
+      return gst_pad_event_default (pad, parent, event);
+    case GST_EVENT_EOS: {
+      const bool ok = gst_locomotion_decode_drain (self) != GST_FLOW_ERROR &&
+                      gst_locomotion_decode_write_offline (self);
+      if (!ok) {
+        gst_event_unref (event);
+        return FALSE;
+      }
+      return gst_pad_event_default (pad, parent, event);
+    }
+    case GST_EVENT_CAPS: {
+      GstCaps *caps;
+      gst_event_parse_caps (event, &caps);
+      GstVideoInfo info;
+      if (!gst_video_info_from_caps (&info, caps)) {
+        GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, ("locomotiondecode cannot read the caps."),
+            ("caps: %" GST_PTR_FORMAT, caps));
+        gst_event_unref (event);
+        return FALSE;
+      }
+      if (p->have_info && gst_video_info_is_equal (&info, &p->info))
+        return gst_pad_event_default (pad, parent, event);
+      /* A new frame size or rate: decide what is held with the old setup, then restart. */
+      gst_locomotion_decode_drain (self);
+      gst_locomotion_decode_write_offline (self);
+      p->info = info;
+      p->have_info = true;
+      p->decoder.reset ();
+      return gst_pad_event_default (pad, parent, event);
+    }
+    case GST_EVENT_SEGMENT:
+      gst_locomotion_decode_drain (self);
+      return gst_pad_event_default (pad, parent, event);
+    default:
+      break;
+  }
+
+  std::unique_ptr<locomotion::Camera> camera;
+  int fps_n = 0, fps_d = 1;
+  if (loco_camera_event_parse (event, camera, fps_n, fps_d)) {
+    const bool changed = !p->upstream_camera ||
+                         p->upstream_camera->camera_matrix () != camera->camera_matrix () ||
+                         p->upstream_camera->rvec () != camera->rvec () ||
+                         p->upstream_camera->tvec () != camera->tvec () ||
+                         p->upstream_fps_n * fps_d != fps_n * p->upstream_fps_d;
+    if (changed) {
+      GST_INFO_OBJECT (self, "camera and frame rate %d/%d from upstream", fps_n, fps_d);
+      gst_locomotion_decode_drain (self);
+      p->upstream_camera = std::move (camera);
+      p->upstream_fps_n = fps_n;
+      p->upstream_fps_d = fps_d;
+      p->decoder.reset ();
+    }
+  }
+  /* Other serialized events keep their place between the held frames. */
+  if (GST_EVENT_IS_SERIALIZED (event) && !p->held.empty ()) {
+    p->held.push_back (GST_MINI_OBJECT_CAST (event));
+    return TRUE;
+  }
+  return gst_pad_event_default (pad, parent, event);
+}
+
+static gboolean
+gst_locomotion_decode_src_query (GstPad *pad, GstObject *parent, GstQuery *query)
+{
+  GstLocomotionDecode *self = GST_LOCOMOTION_DECODE (parent);
+  if (GST_QUERY_TYPE (query) != GST_QUERY_LATENCY)
+    return gst_pad_query_default (pad, parent, query);
+
+  if (!gst_pad_peer_query (self->sinkpad, query))
+    return FALSE;
+  gboolean live;
+  GstClockTime min, max;
+  gst_query_parse_latency (query, &live, &min, &max);
+  GST_OBJECT_LOCK (self);
+  const guint frames = self->priv->latency;
+  GST_OBJECT_UNLOCK (self);
+  const double fps = gst_locomotion_decode_fps (self);
+  if (frames > 0 && !(fps > 0)) {
+    GST_WARNING_OBJECT (self, "latency of %u frames unknown in time without a frame rate", frames);
+    return TRUE;
+  }
+  const GstClockTime ours = frames > 0 ? (GstClockTime)std::llround (frames * GST_SECOND / fps) : 0;
+  min += ours;
+  if (GST_CLOCK_TIME_IS_VALID (max))
+    max += ours;
+  GST_DEBUG_OBJECT (self, "latency %" GST_TIME_FORMAT " (ours %" GST_TIME_FORMAT ")",
+      GST_TIME_ARGS (min), GST_TIME_ARGS (ours));
+  gst_query_set_latency (query, live, min, max);
+  return TRUE;
+}

@@ -1,0 +1,41 @@
+// BVH export of a track's recovered motion: the model's canonical skeleton driven by the decoded
+// mode, phase, ground path and heading, so it opens in Blender or any animation tool.
+#pragma once
+
+#include "locomotion/model.hpp"
+#include "locomotion/states.hpp"
+
+#include <Eigen/Geometry>
+
+#include <string>
+#include <vector>
+
+namespace locomotion
+{
+
+// One frame of a track's recovered motion.
+struct BvhTrackFrame {
+  Mode mode = Mode::Stand;
+  double phi = 0;                                   // continuous phase in [0, 1) (ignored standing)
+  Eigen::Vector2d ground = Eigen::Vector2d::Zero(); // on the ground plane (m)
+  double heading = 0;                               // radians from +X towards +Y
+};
+
+// The rotation from the world frame (Z up, heading 0 along +X) to the written BVH file's axes
+// (Y up, heading 0 facing +Z, the person's left along +X): world (x, y, z) -> file (y, z, x).
+Eigen::Quaterniond bvh_from_world();
+
+// BVH text of a track's motion: the canonical skeleton of the model at the given stature with CMU
+// joint names and End Sites, in metres, Y up, facing +Z in the rest pose (limbs hanging down);
+// root channels "Xposition Yposition Zposition Yrotation Xrotation Zrotation" along the ground
+// path, joints "Zrotation Yrotation Xrotation" (degrees, continuous from frame to frame) from
+// model.rotations(mode, phi). Throws
+// std::invalid_argument for no frames, a non-positive frame time or height, or non-finite values.
+std::string bvh_text(const LocomotionModel &model, double height_m, double frame_time_s,
+                     const std::vector<BvhTrackFrame> &frames);
+
+// Writes bvh_text to path; throws std::runtime_error naming the path if it cannot be written.
+void write_bvh(const std::string &path, const LocomotionModel &model, double height_m,
+               double frame_time_s, const std::vector<BvhTrackFrame> &frames);
+
+} // namespace locomotion

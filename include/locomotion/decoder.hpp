@@ -1,0 +1,165 @@
+// Tracking as recognition for a whole stream: per track, motion-template observations decoded by
+// Viterbi in the HFSM, with fixed-lag decisions for streaming and whole-sequence decoding at the
+// end (the paper's Sec. 2.2-2.4).
+#pragma once
+
+#include "locomotion/camera.hpp"
+#include "locomotion/flow.hpp"
+#include "locomotion/hfsm.hpp"
+#include "locomotion/model.hpp"
+#include "locomotion/motion_template.hpp"
+#include "locomotion/speed_prior.hpp"
+#include "locomotion/viterbi.hpp"
+
+#include <opencv2/core.hpp>
+
+#include <array>
+#include <cstdint>
+#include <deque>
+#include <map>
+#include <optional>
+#include <vector>
+
+namespace locomotion
+{
+
+// Settings of the stream decoder.
+struct DecoderParams {
+  // σ of the Gaussian template likelihood P(o | walk/run state) = N(D; 0, σ); P(o | stand) = 1.
+  // With P(o | stand) fixed, σ sets the balance between standing and moving: a person is taken
+  // for walking or running where the best template's D is below σ·sqrt(-2 log(sqrt(2π) σ)).
+  // The default was chosen on bench/tuning/*.json (never on bench/scenes or the test scenes),
+  // with the Ratio distance: mode accuracy 92.7 % and 97.1 % at 0.15, 92.0 % and 97.1 % at 0.2,
+  // 87.3 % and 95.6 % at 0.3; at 0.1 walking was taken for standing (81 % and 66 %).
+  double sigma = 0.15;
+  // Frames a decision waits for later evidence (fixed-lag smoothing); 0: the filtered estimate.
+  int latency = 12;
+  // Keep every frame's back-pointers, for whole-sequence decoding at the end (offline output).
+  bool keep_sequence = false;
+  // Fewer valid Ω samples than this and the templates say nothing (occlusion, no flow): every
+  // walk/run state gets the standing likelihood, so only the prior and the speed decide.
+  int min_samples = 12;
+  HfsmParams hfsm;
+  // The speed prior, with the spread of a still person's tracked speed widened to 0.3 m/s: a
+  // Kalman-filtered speed takes about half a second to fall to zero when someone stops, and a
+  // narrower spread held the decoder in walking that long (tuning scenes, see sigma).
+  SpeedPriorParams speed = [] {
+    SpeedPriorParams p;
+    p.tracker_noise_sd = 0.3;
+    return p;
+  }();
+  TemplateParams templates;
+};
+
+// What the decoder is told of one track in one frame.
+struct TrackObservation {
+  int id = 0;
+  cv::Rect bbox;                                      // px
+  Eigen::Vector2d ground = Eigen::Vector2d::Zero();   // feet on the ground (m)
+  Eigen::Vector2d velocity = Eigen::Vector2d::Zero(); // m/s
+  double height = 1.7;                                // stature (m)
+  double speed = 0;                                   // m/s
+  double heading = 0;                                 // radians from +X towards +Y
+  cv::Point2d foot_px{NAN, NAN};                      // the feet as the tracker sees them
+  const FlowField *flow = nullptr; // observed flow of the track this frame, or none
+};
+
+// The decision for one track in one frame, with the pose of the decided state.
+struct DecodedTrack {
+  TrackObservation track; // as observed (flow is cleared)
+  int state = kStandState;
+  Mode mode = Mode::Stand;
+  int phase = 0;
+  double phi = 0;                                // continuous phase in [0, 1) (0 standing)
+  double confidence = 0;                         // posterior of the state at its frame
+  Pose joints3d;                                 // world metres
+  std::array<cv::Point2d, kJointCount> joints2d; // pixels
+};
+
+// One frame's decisions, in stream order.
+struct DecodedFrame {
+  std::int64_t frame = 0;
+  std::vector<DecodedTrack> tracks;
+};
+
+// Log-likelihoods log P(o, v | q) of the 33 states for one observation (exposed for tests and
+// tuning): template term from the distances, plus the speed prior.
+std::array<double, kStates> state_log_likelihood(const TemplateMatch *match, double speed,
+                                                 const SpeedPrior &prior,
+                                                 const DecoderParams &params);
+
+// Decodes every track of a stream. Push frames in order; frames come back, decided, `latency`
+// frames later (all of them at finish()).
+class LocomotionDecoder
+{
+public:
+  // Throws std::invalid_argument for a non-positive fps or σ, or a negative latency.
+  LocomotionDecoder(const LocomotionModel &model, const Camera &camera, double fps,
+                    const DecoderParams &params = {});
+
+  // Adds a frame (numbers increase by one from the first push after construction or reset).
+  // Tracks absent now but present before have ended: their held frames are decided on their
+  // final best path. Returns the frames now decided, oldest first (at most one once the lag
+  // is full, none while it fills).
+  std::vector<DecodedFrame> push(std::int64_t frame, const std::vector<TrackObservation> &tracks);
+  // End of stream: decides and returns every held frame.
+  std::vector<DecodedFrame> finish();
+  // Frames held, waiting for later evidence.
+  int held() const { return int(pending_.size()); }
+  // Forgets every track and held frame (a flushing seek).
+  void reset();
+
+  // With keep_sequence: every frame pushed since the last reset, each track decided on the
+  // best path of its whole life; call after finish(). smooth: Sec. 2.4's linear phase fit per
+  // walk/run segment, with poses interpolated at the fitted phase.
+  std::vector<DecodedFrame> whole_sequence(bool smooth) const;
+
+  const LocomotionModel &model() const { return model_; }
+  const Camera &camera() const { return camera_; }
+  double fps() const { return fps_; }
+  const DecoderParams &params() const { return params_; }
+  // The template distances of the last observation of a track (for inspection), or nullptr.
+  const TemplateMatch *last_match(int id) const;
+
+private:
+  struct TrackState {
+    ViterbiDecoder viterbi;
+    std::int64_t first_frame = 0;
+    TemplateMatch match;
+    bool has_match = false;
+  };
+  struct Slot {
+    DecodedTrack decided;
+    bool done = false;
+  };
+  struct Held {
+    std::int64_t frame = 0;
+    std::vector<Slot> slots;
+  };
+  // A track's whole life, for whole_sequence().
+  struct Life {
+    std::int64_t first_frame = 0;
+    std::vector<TrackObservation> observed;
+    std::vector<Decision> path;
+  };
+
+  void end_track(int id);
+  void fill(DecodedTrack &d, int state, double confidence, double phi) const;
+  DecodedFrame release_front();
+
+  const LocomotionModel &model_;
+  Camera camera_;
+  double fps_;
+  DecoderParams params_;
+  Hfsm hfsm_;
+  SpeedPrior prior_;
+  MotionTemplates templates_;
+  std::map<int, TrackState> tracks_;
+  std::deque<Held> pending_;
+  std::map<int, Life> lives_;
+  std::vector<std::int64_t> frames_seen_;
+  std::vector<int> ended_;
+  std::int64_t next_frame_ = -1;
+};
+
+} // namespace locomotion

@@ -1,0 +1,268 @@
+#include "locomotion/decoder.hpp"
+
+#include "locomotion/phase_fit.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace locomotion
+{
+
+namespace
+{
+
+// The pose of a state (or of a continuous phase) for a track, in the world and in the image.
+void place(const LocomotionModel &model, const Camera &camera, Mode mode, double phi,
+           DecodedTrack &d)
+{
+  const double height = std::clamp(d.track.height, 1.0, 2.3);
+  d.joints3d = place_pose(model.pose(mode, phi, height), d.track.ground, d.track.heading);
+  for (int j = 0; j < kJointCount; ++j)
+    d.joints2d[size_t(j)] = camera.project(d.joints3d.joints[size_t(j)]);
+}
+
+} // namespace
+
+std::array<double, kStates> state_log_likelihood(const TemplateMatch *match, double speed,
+                                                 const SpeedPrior &prior,
+                                                 const DecoderParams &params)
+{
+  std::array<double, kStates> ll{};
+  const double s = params.sigma;
+  // log of the Gaussian's normalisation: P(o | stand) = 1 is measured against it.
+  const double log_norm = -std::log(std::sqrt(2.0 * M_PI) * s);
+  const bool informative = match && match->valid_samples >= params.min_samples;
+  const double v = std::isfinite(speed) ? std::max(0.0, speed) : 0.0;
+  const double speed_walk = prior.log_p(Mode::Walk, v);
+  const double speed_run = prior.log_p(Mode::Run, v);
+  for (int q = 0; q < 2 * kPhases; ++q) {
+    const double d = informative ? match->distance[size_t(q)] : 0.0;
+    // Without templates every moving state is as likely as standing: only the prior decides.
+    const double templ = informative ? log_norm - d * d / (2.0 * s * s) : 0.0;
+    ll[size_t(q)] = templ + (q < kPhases ? speed_walk : speed_run);
+  }
+  ll[kStandState] = prior.log_p(Mode::Stand, v);
+  return ll;
+}
+
+LocomotionDecoder::LocomotionDecoder(const LocomotionModel &model, const Camera &camera, double fps,
+                                     const DecoderParams &params)
+    : model_(model), camera_(camera), fps_(fps), params_(params),
+      hfsm_(model.cycle_duration(Mode::Walk), model.cycle_duration(Mode::Run), fps, params.hfsm),
+      prior_(params.speed), templates_(model, fps, params.templates)
+{
+  if (!(params.sigma > 0))
+    throw std::invalid_argument("LocomotionDecoder: sigma must be positive, got " +
+                                std::to_string(params.sigma));
+  if (params.latency < 0)
+    throw std::invalid_argument("LocomotionDecoder: latency must be 0 or more frames, got " +
+                                std::to_string(params.latency));
+}
+
+const TemplateMatch *LocomotionDecoder::last_match(int id) const
+{
+  auto it = tracks_.find(id);
+  return it != tracks_.end() && it->second.has_match ? &it->second.match : nullptr;
+}
+
+void LocomotionDecoder::fill(DecodedTrack &d, int state, double confidence, double phi) const
+{
+  d.state = state;
+  d.mode = mode_of(state);
+  d.phase = phase_of(state);
+  d.phi = d.mode == Mode::Stand ? 0.0 : phi;
+  d.confidence = confidence;
+  place(model_, camera_, d.mode, d.phi, d);
+}
+
+// The phase centre of a state, as its templates are rendered.
+static double phase_centre(int state)
+{
+  return mode_of(state) == Mode::Stand ? 0.0 : (phase_of(state) + 0.5) / kPhases;
+}
+
+void LocomotionDecoder::end_track(int id)
+{
+  auto it = tracks_.find(id);
+  if (it == tracks_.end())
+    return;
+  ViterbiDecoder &v = it->second.viterbi;
+  // Held frames of this track, decided on its final best path.
+  int waiting = 0;
+  for (const Held &h : pending_)
+    for (const Slot &s : h.slots)
+      waiting += !s.done && s.decided.track.id == id;
+  if (waiting > 0) {
+    const std::vector<Decision> tail = v.tail(waiting);
+    int k = 0;
+    for (Held &h : pending_)
+      for (Slot &s : h.slots)
+        if (!s.done && s.decided.track.id == id) {
+          const Decision &dec = tail[size_t(k++)];
+          fill(s.decided, dec.state, dec.confidence, phase_centre(dec.state));
+          s.done = true;
+        }
+  }
+  if (params_.keep_sequence) {
+    auto life = lives_.find(id);
+    if (life != lives_.end())
+      life->second.path = v.best_path();
+  }
+  tracks_.erase(it);
+}
+
+DecodedFrame LocomotionDecoder::release_front()
+{
+  Held &h = pending_.front();
+  DecodedFrame out;
+  out.frame = h.frame;
+  for (Slot &s : h.slots) {
+    if (!s.done) {
+      const TrackState &ts = tracks_.at(s.decided.track.id);
+      // The track's newest frame is the newest pushed: the lag is the frame distance.
+      const int lag = int(next_frame_ - 1 - h.frame);
+      const Decision dec = ts.viterbi.decide(lag);
+      fill(s.decided, dec.state, dec.confidence, phase_centre(dec.state));
+      s.done = true;
+    }
+    out.tracks.push_back(s.decided);
+  }
+  pending_.pop_front();
+  return out;
+}
+
+std::vector<DecodedFrame> LocomotionDecoder::push(std::int64_t frame,
+                                                  const std::vector<TrackObservation> &tracks)
+{
+  if (next_frame_ >= 0 && frame != next_frame_)
+    throw std::invalid_argument("LocomotionDecoder::push: frame " + std::to_string(frame) +
+                                " after frame " + std::to_string(next_frame_ - 1) +
+                                "; frames must be numbered one after another");
+  for (size_t i = 0; i < tracks.size(); ++i)
+    for (size_t k = 0; k < i; ++k)
+      if (tracks[i].id == tracks[k].id)
+        throw std::invalid_argument("LocomotionDecoder::push: track id " +
+                                    std::to_string(tracks[i].id) + " twice in frame " +
+                                    std::to_string(frame));
+  next_frame_ = frame + 1;
+
+  // Tracks that have ended.
+  ended_.clear();
+  for (const auto &[id, ts] : tracks_) {
+    (void)ts;
+    if (std::none_of(tracks.begin(), tracks.end(),
+                     [id = id](const TrackObservation &t) { return t.id == id; }))
+      ended_.push_back(id);
+  }
+  for (int id : ended_)
+    end_track(id);
+
+  Held held;
+  held.frame = frame;
+  const int history = params_.keep_sequence ? 0 : params_.latency + 1;
+  for (const TrackObservation &t : tracks) {
+    auto it = tracks_.find(t.id);
+    if (it == tracks_.end()) {
+      it =
+          tracks_.emplace(t.id, TrackState{ViterbiDecoder(hfsm_, history), frame, {}, false}).first;
+      if (params_.keep_sequence)
+        lives_[t.id].first_frame = frame;
+    }
+    TrackState &ts = it->second;
+    const TemplateMatch *match = nullptr;
+    if (t.flow && t.flow->cols > 0 && t.flow->rows > 0) {
+      TemplatePlacement p;
+      p.ground = t.ground;
+      p.velocity = t.velocity;
+      p.heading = t.heading;
+      p.height = std::clamp(t.height, 1.0, 2.3);
+      p.foot_px = t.foot_px;
+      ts.match = templates_.match(camera_, p, *t.flow);
+      ts.has_match = true;
+      match = &ts.match;
+    } else {
+      ts.has_match = false;
+    }
+    const std::array<double, kStates> ll = state_log_likelihood(match, t.speed, prior_, params_);
+    ts.viterbi.push(ll.data());
+
+    Slot s;
+    s.decided.track = t;
+    s.decided.track.flow = nullptr;
+    held.slots.push_back(s);
+    if (params_.keep_sequence)
+      lives_[t.id].observed.push_back(s.decided.track);
+  }
+  pending_.push_back(std::move(held));
+  if (params_.keep_sequence)
+    frames_seen_.push_back(frame);
+
+  std::vector<DecodedFrame> out;
+  while (int(pending_.size()) > params_.latency)
+    out.push_back(release_front());
+  return out;
+}
+
+std::vector<DecodedFrame> LocomotionDecoder::finish()
+{
+  ended_.clear();
+  for (const auto &[id, ts] : tracks_) {
+    (void)ts;
+    ended_.push_back(id);
+  }
+  for (int id : ended_)
+    end_track(id);
+  std::vector<DecodedFrame> out;
+  while (!pending_.empty())
+    out.push_back(release_front());
+  return out;
+}
+
+void LocomotionDecoder::reset()
+{
+  tracks_.clear();
+  pending_.clear();
+  lives_.clear();
+  frames_seen_.clear();
+  next_frame_ = -1;
+}
+
+std::vector<DecodedFrame> LocomotionDecoder::whole_sequence(bool smooth) const
+{
+  if (!params_.keep_sequence)
+    throw std::logic_error("LocomotionDecoder::whole_sequence needs keep_sequence");
+  if (!tracks_.empty())
+    throw std::logic_error("LocomotionDecoder::whole_sequence: call finish() first");
+  std::vector<DecodedFrame> out(frames_seen_.size());
+  const std::int64_t first = frames_seen_.empty() ? 0 : frames_seen_.front();
+  for (size_t i = 0; i < out.size(); ++i)
+    out[i].frame = frames_seen_[i];
+  for (const auto &[id, life] : lives_) {
+    (void)id;
+    std::vector<int> states(life.path.size());
+    for (size_t k = 0; k < states.size(); ++k)
+      states[k] = life.path[k].state;
+    PhaseFit fit;
+    if (smooth)
+      fit = fit_phases(states);
+    for (size_t k = 0; k < life.path.size() && k < life.observed.size(); ++k) {
+      DecodedTrack d;
+      d.track = life.observed[k];
+      int state = states[k];
+      double phi = phase_centre(state);
+      if (smooth && mode_of(state) != Mode::Stand) {
+        // The fit runs through the decoded phase numbers; a phase's centre is half a phase on.
+        const double p = std::fmod(std::fmod(fit.phase[k] + 0.5, kPhases) + kPhases, kPhases);
+        phi = p / kPhases;
+        state = state_of(mode_of(state), std::min(kPhases - 1, int(std::floor(p))));
+      }
+      fill(d, state, life.path[k].confidence, phi);
+      out[size_t(life.first_frame - first + std::int64_t(k))].tracks.push_back(d);
+    }
+  }
+  return out;
+}
+
+} // namespace locomotion

@@ -1,0 +1,234 @@
+#include "locomotion/timeline_plot.hpp"
+
+#include "locomotion/decode_metrics.hpp"
+
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <set>
+#include <stdexcept>
+#include <string>
+
+namespace locomotion
+{
+
+namespace
+{
+
+// Margins around a panel's plotting area: state labels left, title top, frame ticks bottom.
+constexpr int kLeft = 64, kRight = 20, kTop = 36, kBottom = 46;
+const cv::Scalar kWalkBand(250, 232, 214), kRunBand(212, 232, 252), kStandBand(214, 244, 214);
+const cv::Scalar kInk(40, 40, 40), kGrid(200, 200, 200);
+
+// Column span of a frame in a panel (fractional px).
+double column_width(const TimelinePanel &p)
+{
+  return double(p.plot.width) / double(p.last_frame - p.first_frame + 1);
+}
+
+double band_height(const TimelinePanel &p)
+{
+  return double(p.plot.height) / kStates;
+}
+
+std::string state_label(int state)
+{
+  if (state == kStandState)
+    return "S";
+  return std::string(mode_of(state) == Mode::Walk ? "W" : "R") +
+         std::to_string(phase_of(state) + 1);
+}
+
+// A round tick step (1, 2 or 5 times a power of ten) giving about ten ticks over span frames.
+int tick_step(int span)
+{
+  const double raw = std::max(1.0, span / 10.0);
+  const double power = std::pow(10.0, std::floor(std::log10(raw)));
+  for (double m : {1.0, 2.0, 5.0, 10.0})
+    if (m * power >= raw)
+      return std::max(1, int(std::lround(m * power)));
+  return int(std::lround(10 * power));
+}
+
+void put_text(cv::Mat &img, const std::string &text, cv::Point at, double scale,
+              const cv::Scalar &colour, bool centre_x = false, bool centre_y = false)
+{
+  int base = 0;
+  const cv::Size size = cv::getTextSize(text, cv::FONT_HERSHEY_SIMPLEX, scale, 1, &base);
+  if (centre_x)
+    at.x -= size.width / 2;
+  if (centre_y)
+    at.y += size.height / 2;
+  cv::putText(img, text, at, cv::FONT_HERSHEY_SIMPLEX, scale, colour, 1, cv::LINE_AA);
+}
+
+void draw_frame(cv::Mat &img, const TimelinePanel &p)
+{
+  const double bh = band_height(p);
+  for (int s = 0; s < kStates; ++s) {
+    const int top = p.plot.y + int(std::lround(p.plot.height - (s + 1) * bh));
+    const int bottom = p.plot.y + int(std::lround(p.plot.height - s * bh));
+    cv::Scalar c = s == kStandState ? kStandBand : mode_of(s) == Mode::Walk ? kWalkBand : kRunBand;
+    if (s % 2 == 1 && s != kStandState)
+      c = c * 0.94; // alternate rows, so a state can be read off across the plot
+    cv::rectangle(img, cv::Point(p.plot.x, top), cv::Point(p.plot.br().x - 1, bottom - 1), c,
+                  cv::FILLED);
+  }
+  // Row labels: every state when the rows are tall enough to read, else every fourth.
+  const int every = bh >= 11 ? 1 : bh >= 6 ? 2 : 4;
+  const double scale = std::clamp(bh / 30.0, 0.3, 0.45);
+  for (int s = 0; s < kStates; ++s)
+    if (s == kStandState || phase_of(s) % every == 0)
+      put_text(img, state_label(s), cv::Point(p.plot.x - 34, p.y_of(s)), scale, kInk, false, true);
+  // Frame ticks and light grid lines.
+  const int step = tick_step(p.last_frame - p.first_frame + 1);
+  for (int f = (p.first_frame + step - 1) / step * step; f <= p.last_frame; f += step) {
+    const int x = p.x_of(f);
+    cv::line(img, cv::Point(x, p.plot.y), cv::Point(x, p.plot.br().y - 1), kGrid, 1);
+    cv::line(img, cv::Point(x, p.plot.br().y), cv::Point(x, p.plot.br().y + 5), kInk, 1);
+    put_text(img, std::to_string(f), cv::Point(x, p.plot.br().y + 20), 0.42, kInk, true);
+  }
+  // Mode boundaries.
+  for (int s : {kPhases, 2 * kPhases}) {
+    const int y = p.plot.y + int(std::lround(p.plot.height - s * bh));
+    cv::line(img, cv::Point(p.plot.x, y), cv::Point(p.plot.br().x - 1, y), kInk, 1);
+  }
+  cv::rectangle(img, p.plot, kInk, 1);
+  put_text(img, "frame", cv::Point(p.plot.x + p.plot.width / 2, p.plot.br().y + 40), 0.5, kInk,
+           true);
+  put_text(img, "state", cv::Point(6, p.plot.y - 8), 0.45, kInk);
+}
+
+void draw_legend(cv::Mat &img, const TimelinePanel &p, bool with_truth)
+{
+  const int y = p.plot.y - 14;
+  put_text(img, "track " + std::to_string(p.track_id), cv::Point(p.plot.x, y + 4), 0.6, kInk);
+  int x = p.plot.x + 150;
+  cv::line(img, cv::Point(x, y), cv::Point(x + 24, y), timeline_track_colour(p.track_id), 2);
+  put_text(img, "decoded", cv::Point(x + 30, y + 5), 0.45, kInk);
+  if (with_truth) {
+    x += 120;
+    cv::line(img, cv::Point(x, y), cv::Point(x + 24, y), truth_colour(), 1);
+    put_text(img, "truth", cv::Point(x + 30, y + 5), 0.45, kInk);
+  }
+}
+
+// A state per frame drawn as steps: each frame a level segment across its column, joined to the
+// next frame's level at the column boundary; gaps (frames without a state) break the line.
+void draw_steps(cv::Mat &img, const TimelinePanel &p, const std::map<int, int> &states,
+                const cv::Scalar &colour, int thickness)
+{
+  const double w = column_width(p);
+  auto left = [&](int f) { return p.plot.x + int(std::lround((f - p.first_frame) * w)); };
+  for (auto it = states.begin(); it != states.end(); ++it) {
+    const int f = it->first, y = p.y_of(it->second);
+    const int x0 = left(f), x1 = std::max(x0, left(f + 1) - 1);
+    cv::line(img, cv::Point(x0, y), cv::Point(x1, y), colour, thickness, cv::LINE_8);
+    const auto next = std::next(it);
+    if (next != states.end() && next->first == f + 1)
+      cv::line(img, cv::Point(x1, y), cv::Point(left(f + 1), p.y_of(next->second)), colour,
+               thickness, cv::LINE_8);
+  }
+}
+
+} // namespace
+
+int TimelinePanel::x_of(int frame) const
+{
+  return plot.x + int(std::floor((frame - first_frame + 0.5) * column_width(*this)));
+}
+
+int TimelinePanel::y_of(int state) const
+{
+  return plot.y + int(std::lround(plot.height - (state + 0.5) * band_height(*this)));
+}
+
+cv::Scalar timeline_track_colour(int track_id)
+{
+  // Matplotlib's "tab10" without its grey, in BGR.
+  static const cv::Scalar palette[] = {{180, 119, 31},  {14, 127, 255},  {44, 160, 44},
+                                       {40, 39, 214},   {189, 103, 148}, {75, 86, 140},
+                                       {194, 119, 227}, {34, 189, 188},  {207, 190, 23}};
+  constexpr int n = int(sizeof palette / sizeof palette[0]);
+  return palette[((track_id % n) + n) % n];
+}
+
+cv::Scalar truth_colour()
+{
+  return {110, 110, 110};
+}
+
+TimelinePlot plot_timeline(const std::vector<TruthFrame> &decoded,
+                           const std::vector<TruthFrame> &truth, const TimelineOptions &o)
+{
+  if (decoded.empty())
+    throw std::invalid_argument("plot_timeline: the decoded sequence has no frames");
+  if (!truth.empty() && truth.size() != decoded.size())
+    throw std::invalid_argument("plot_timeline: the truth has " + std::to_string(truth.size()) +
+                                " frames but the decoded sequence " +
+                                std::to_string(decoded.size()) + "; give the truth of this video");
+  const int min_panel = kTop + kBottom + 2 * kStates;
+  if (o.width < kLeft + kRight + 100 || o.panel_height < min_panel)
+    throw std::invalid_argument("plot_timeline: the image must be at least " +
+                                std::to_string(kLeft + kRight + 100) + " px wide and " +
+                                std::to_string(min_panel) + " px per panel");
+
+  // Per decoded track: its state per frame, and the matched truth's.
+  std::map<int, std::map<int, int>> decoded_states, truth_states;
+  AssignmentSolver solver;
+  for (size_t i = 0; i < decoded.size(); ++i) {
+    const TruthFrame &d = decoded[i];
+    for (const TruthTrack &t : d.tracks)
+      decoded_states[t.id][d.frame] = t.state;
+    if (truth.empty())
+      continue;
+    if (truth[i].frame != d.frame)
+      throw std::invalid_argument("plot_timeline: line " + std::to_string(i + 1) + " is frame " +
+                                  std::to_string(d.frame) + " decoded but frame " +
+                                  std::to_string(truth[i].frame) + " in the truth");
+    const std::vector<int> match = match_tracks(truth[i], d, o.match_distance_m, solver);
+    for (size_t k = 0; k < match.size(); ++k)
+      if (match[k] >= 0)
+        truth_states[d.tracks[size_t(match[k])].id][d.frame] = truth[i].tracks[k].state;
+  }
+  if (decoded_states.empty())
+    throw std::invalid_argument("plot_timeline: no tracks in any of the " +
+                                std::to_string(decoded.size()) + " decoded frames");
+  std::vector<int> ids;
+  for (const auto &[id, states] : decoded_states)
+    ids.push_back(id);
+  if (o.track) {
+    if (!decoded_states.count(*o.track)) {
+      std::string have;
+      for (int id : ids)
+        have += (have.empty() ? "" : ", ") + std::to_string(id);
+      throw std::invalid_argument("plot_timeline: no track " + std::to_string(*o.track) +
+                                  " in the decoded frames; the tracks are " + have);
+    }
+    ids = {*o.track};
+  }
+
+  TimelinePlot plot;
+  plot.image = cv::Mat(o.panel_height * int(ids.size()), o.width, CV_8UC3, cv::Scalar::all(255));
+  for (size_t k = 0; k < ids.size(); ++k) {
+    const auto &states = decoded_states[ids[k]];
+    TimelinePanel p;
+    p.track_id = ids[k];
+    p.first_frame = states.begin()->first;
+    p.last_frame = states.rbegin()->first;
+    p.plot = cv::Rect(kLeft, int(k) * o.panel_height + kTop, o.width - kLeft - kRight,
+                      o.panel_height - kTop - kBottom);
+    draw_frame(plot.image, p);
+    const auto t = truth_states.find(ids[k]);
+    if (t != truth_states.end())
+      draw_steps(plot.image, p, t->second, truth_colour(), 1);
+    draw_steps(plot.image, p, states, timeline_track_colour(p.track_id), 2);
+    draw_legend(plot.image, p, !truth.empty());
+    plot.panels.push_back(p);
+  }
+  return plot;
+}
+
+} // namespace locomotion
