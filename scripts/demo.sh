@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds, and runs the main job on the bundled default input:
-# vtest.avi (PETS 2009 S2.L1 view 1, from Debian's opencv-doc), through as much of the chain
-# as exists. Results go to out/ (or $LOCOMOTION_OUT).
+# Installs what is missing, builds, and runs the whole chain on the bundled default input,
+# vtest.avi (PETS 2009 S2.L1 view 1, from Debian's opencv-doc), and on a generated
+# walk → stand → run scene. Everything goes to one folder, out/ (or $LOCOMOTION_OUT): annotated
+# MP4 videos, JSON Lines, BVH files and a PNG state timeline per scene.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -10,34 +11,50 @@ out="${LOCOMOTION_OUT:-out}"
 mkdir -p "$out"
 input=/usr/share/doc/opencv-doc/examples/data/vtest.avi
 [ -f "$input" ] || { echo "demo: $input is missing: install Debian's opencv-doc package" >&2; exit 1; }
-
 export GST_PLUGIN_PATH="$PWD/$build/gst${GST_PLUGIN_PATH:+:$GST_PLUGIN_PATH}"
-echo "demo: the chain so far is bgsub ! humantrack ! motionflow (locomotiondecode and"
-echo "demo: skeletonoverlay come with the next steps)"
-
-echo "demo: 1/3 the foreground mask of vtest.avi"
-gst-launch-1.0 -q filesrc location="$input" ! decodebin ! videoconvert \
-  ! bgsub show-mask=true ! videoconvert ! x264enc speed-preset=veryfast ! mp4mux \
-  ! filesink location="$out/vtest-mask.mp4"
-
-echo "demo: 2/3 tracking the pedestrians of vtest.avi (PETS 2009 view 1, captured at 7 fps)"
-gst-launch-1.0 -q filesrc location="$input" ! decodebin ! videoconvert ! bgsub \
-  ! humantrack camera=examples/cameras/pets09-view001.yml framerate=7/1 \
-  ! motionflow show-flow=true ! videoconvert ! progressreport update-freq=10 \
-  ! x264enc speed-preset=veryfast ! mp4mux ! filesink location="$out/vtest-flow.mp4"
-
-echo "demo: 3/3 a generated walk -> stand -> run scene with its ground truth"
-# The scene's people are driven by the motion capture in ../shared/mocap.
 export LOCOMOTION_SHARED_DIR="${LOCOMOTION_SHARED_DIR:-$(cd .. && pwd)/shared}"
+
+# The whole chain on one video: annotated MP4, JSON Lines (streaming and offline), one BVH per
+# person, and the state timeline of the offline decoding as PNG.
+run_chain() { # NAME VIDEO CAMERA HUMANTRACK_EXTRA
+  local name=$1 video=$2 camera=$3 extra=$4 dir="$out/$1"
+  mkdir -p "$dir"
+  rm -f "$dir"/track-*.bvh
+  gst-launch-1.0 -q filesrc location="$video" ! decodebin ! videoconvert ! bgsub \
+    ! humantrack camera="$camera" $extra ! motionflow \
+    ! locomotiondecode json-location="$dir/states.jsonl" \
+        offline-json-location="$dir/states-offline.jsonl" smooth-phase=true \
+        bvh-location="$dir/track-%u.bvh" \
+    ! skeletonoverlay show-timeline=true view=top ! videoconvert \
+    ! progressreport name="$name" update-freq=5 \
+    ! x264enc speed-preset=veryfast ! mp4mux ! filesink location="$dir/annotated.mp4"
+}
+
+echo "demo: 1/2 vtest.avi (PETS 2009 view 1, captured at 7 fps although its header says 10)"
+run_chain vtest "$input" examples/cameras/pets09-view001.yml "framerate=7/1"
+"$build/tools/locomotion-timeline" "$out/vtest/states-offline.jsonl" --longest 6 \
+  -o "$out/vtest/timeline.png"
+
+echo "demo: 2/2 a generated walk -> stand -> run scene, with its ground truth"
 [ -d "$LOCOMOTION_SHARED_DIR/mocap" ] || {
   echo "demo: no motion capture at $LOCOMOTION_SHARED_DIR/mocap: set LOCOMOTION_SHARED_DIR" >&2; exit 1; }
-"$build/tools/locomotion-scene" render tests/scenes/walk_stand_run.json -o "$out/walk-stand-run" >/dev/null
-gst-launch-1.0 -q filesrc location="$out/walk-stand-run/video.avi" ! decodebin ! videoconvert \
-  ! bgsub ! humantrack camera="$out/walk-stand-run/camera.yml" ! motionflow show-flow=true \
-  ! videoconvert ! x264enc speed-preset=veryfast ! mp4mux \
-  ! filesink location="$out/walk-stand-run/flow.mp4"
+scene="$out/walk-stand-run"
+"$build/tools/locomotion-scene" render bench/tuning/transitions_tune.json -o "$scene" >/dev/null
+run_chain walk-stand-run "$scene/video.avi" "$scene/camera.yml" ""
+"$build/tools/locomotion-timeline" "$scene/states-offline.jsonl" --truth "$scene/truth.jsonl" \
+  -o "$scene/timeline.png"
+"$build/bench/locomotion-decode-score" --header
+"$build/bench/locomotion-decode-score" "$scene/truth.jsonl" "$scene/states.jsonl" --fps 25 \
+  --label "walk-stand-run, streaming"
+"$build/bench/locomotion-decode-score" "$scene/truth.jsonl" "$scene/states-offline.jsonl" \
+  --fps 25 --label "walk-stand-run, offline + smooth phase"
 
 echo "demo: wrote"
-echo "  $out/vtest-mask.mp4       foreground (people white, shadows grey)"
-echo "  $out/vtest-flow.mp4       each tracked person's optical flow as arrows"
-echo "  $out/walk-stand-run/      generated scene: video.avi, camera.yml, truth.jsonl, flow.mp4"
+for d in "$out/vtest" "$scene"; do
+  echo "  $d/annotated.mp4        boxes, ids, mode and phase, skeletons, timelines, top view"
+  echo "  $d/states.jsonl         every frame's decisions as they streamed"
+  echo "  $d/states-offline.jsonl whole-sequence decoding with the linear phase fit"
+  echo "  $d/track-*.bvh          each person's recovered motion ($(ls "$d"/track-*.bvh 2>/dev/null | wc -l) files)"
+  echo "  $d/timeline.png         state timeline (like the paper's Fig. 3)"
+done
+echo "  $scene/video.avi, truth.jsonl, camera.yml: the generated scene and its ground truth"

@@ -208,6 +208,13 @@ TimelinePlot plot_timeline(const std::vector<TruthFrame> &decoded,
                                   " in the decoded frames; the tracks are " + have);
     }
     ids = {*o.track};
+  } else if (o.longest > 0 && int(ids.size()) > o.longest) {
+    // Longest first, then by id, so a crowded scene shows the people seen longest.
+    std::stable_sort(ids.begin(), ids.end(), [&](int a, int b) {
+      return decoded_states[a].size() > decoded_states[b].size();
+    });
+    ids.resize(size_t(o.longest));
+    std::sort(ids.begin(), ids.end());
   }
 
   TimelinePlot plot;

@@ -20,11 +20,12 @@ constexpr int kUsageError = 2;
 const char *const kUsage =
     "usage:\n"
     "  locomotion-timeline DECODED.jsonl -o OUT.png [--truth TRUTH.jsonl] [--track ID]\n"
-    "                      [--width PX] [--panel-height PX]\n"
+    "                      [--longest N] [--width PX] [--panel-height PX]\n"
     "      One panel per track: x the frame, y the state 0-32 on bands W1-W16, R1-R16, S; the\n"
     "      decoded state in the track's colour, the true state (the truth person nearest the\n"
     "      track on the ground, within 1 m) as a thin grey line underneath.\n"
     "      --track         only this track id\n"
+    "      --longest N     only the N tracks decoded in most frames\n"
     "      --width         image width in pixels (default 1400)\n"
     "      --panel-height  pixels per track panel (default 560)\n";
 
@@ -68,6 +69,10 @@ int main(int argc, char **argv)
       if (++i >= argc || !parse_int(argv[i], value))
         return usage_error("--track needs a track id (an integer)");
       options.track = value;
+    } else if (a == "--longest") {
+      if (++i >= argc || !parse_int(argv[i], value) || value < 1)
+        return usage_error("--longest needs a number of tracks (1 or more)");
+      options.longest = value;
     } else if (a == "--width") {
       if (++i >= argc || !parse_int(argv[i], value))
         return usage_error("--width needs a number of pixels");

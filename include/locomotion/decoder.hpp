@@ -28,10 +28,12 @@ struct DecoderParams {
   // σ of the Gaussian template likelihood P(o | walk/run state) = N(D; 0, σ); P(o | stand) = 1.
   // With P(o | stand) fixed, σ sets the balance between standing and moving: a person is taken
   // for walking or running where the best template's D is below σ·sqrt(-2 log(sqrt(2π) σ)).
-  // The default was chosen on bench/tuning/*.json (never on bench/scenes or the test scenes),
-  // with the Ratio distance: mode accuracy 92.7 % and 97.1 % at 0.15, 92.0 % and 97.1 % at 0.2,
-  // 87.3 % and 95.6 % at 0.3; at 0.1 walking was taken for standing (81 % and 66 %).
-  double sigma = 0.15;
+  // The default was chosen on the three scenes of bench/tuning/ (never on bench/scenes or the
+  // test scenes), with the Ratio distance; mode accuracy on transitions_tune, walk_run_tune and
+  // other_subject_10fps: σ 0.15: 93 %, 97 %, 6 %; σ 0.3: 87 %, 96 %, 88 %; σ 0.5: 85 %, 93 %,
+  // 88 %. A small σ suits people who move like the model's subject and fails on others (they are
+  // taken for standing), so the default is 0.3.
+  double sigma = 0.3;
   // Frames a decision waits for later evidence (fixed-lag smoothing); 0: the filtered estimate.
   int latency = 12;
   // Keep every frame's back-pointers, for whole-sequence decoding at the end (offline output).

@@ -17,6 +17,7 @@ struct TimelineOptions {
   int width = 1400;              // px of the image
   int panel_height = 560;        // px per track panel
   std::optional<int> track;      // only this decoded track id (all tracks when empty)
+  int longest = 0;               // > 0: only the tracks decoded in most frames, this many
   double match_distance_m = 1.0; // truth matched to the decoded track per frame by ground distance
 };
 

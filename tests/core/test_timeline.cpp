@@ -118,6 +118,13 @@ TEST(Timeline, TruthIsDrawnInGreyUnderneathAndPanelsStackPerTrack)
   const TimelinePlot one = plot_timeline(decoded, truth, o);
   ASSERT_EQ(one.panels.size(), 1u);
   EXPECT_EQ(one.image.rows, 400);
+
+  // Only the longest-lived track: 20 (30 frames) over 10 (20 frames).
+  o.track.reset();
+  o.longest = 1;
+  const TimelinePlot longest = plot_timeline(decoded, truth, o);
+  ASSERT_EQ(longest.panels.size(), 1u);
+  EXPECT_EQ(longest.panels[0].track_id, 20);
 }
 
 TEST(Timeline, RejectsEmptyInputAndUnknownTracksClearly)
