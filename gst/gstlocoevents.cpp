@@ -107,7 +107,8 @@ loco_camera_event_parse (
       !gst_structure_get_fraction (s, "framerate", &fps_n, &fps_d) ||
       !loco_get_doubles (s, "camera-matrix", k) || k.size () != 9 ||
       !loco_get_doubles (s, "distortion", dist) || !loco_get_doubles (s, "rvec", rvec) ||
-      rvec.size () != 3 || !loco_get_doubles (s, "tvec", tvec) || tvec.size () != 3)
+      rvec.size () != 3 || !loco_get_doubles (s, "tvec", tvec) || tvec.size () != 3 || w <= 0 ||
+      h <= 0 || fps_n < 0 || fps_d <= 0)
     return FALSE;
   try {
     camera = std::make_unique<locomotion::Camera> (cv::Size (w, h), cv::Matx33d (k.data ()), dist,

@@ -1,9 +1,6 @@
 /* gst-locomotion: walk, run or stand, gait phase and 3D pose of each tracked person
  * Copyright (C) 2026 gst-locomotion developers
- *
- * This library is free software; you can redistribute it and/or modify it under the terms of the
- * GNU Library General Public License as published by the Free Software Foundation; either
- * version 2 of the License, or (at your option) any later version.
+ * SPDX-License-Identifier: LGPL-2.1-or-later
  */
 
 /**
@@ -115,6 +112,9 @@ struct GstLocomotionDecodePrivate {
   std::unique_ptr<locomotion::Camera> camera; /* for the negotiated frame size */
   std::unique_ptr<locomotion::LocomotionDecoder> decoder;
   double fps = 0;
+  GstCaps *caps = nullptr;
+  /* The held frames' duration at the stream's rate, for the latency query (object lock). */
+  GstClockTime latency_time = 0;
   /* Buffers waiting for their decision, and the serialized events between them, in order. */
   std::deque<GstMiniObject *> held;
   gint64 frame = 0;
@@ -122,6 +122,7 @@ struct GstLocomotionDecodePrivate {
   gint64 first_frame = 0;
   std::map<int, locomotion::Mode> last_mode;
   bool warned_no_tracks = false, warned_no_flow = false, warned_camera = false;
+  bool warned_bad_track = false;
   /* Per-frame scratch, reused. */
   std::vector<locomotion::FlowField> flows;
   std::vector<locomotion::TrackObservation> observations;
@@ -154,6 +155,7 @@ static GstStateChangeReturn gst_locomotion_decode_change_state (
 static GstFlowReturn gst_locomotion_decode_chain (GstPad *pad, GstObject *parent, GstBuffer *buf);
 static gboolean gst_locomotion_decode_sink_event (GstPad *pad, GstObject *parent, GstEvent *event);
 static gboolean gst_locomotion_decode_src_query (GstPad *pad, GstObject *parent, GstQuery *query);
+static gboolean gst_locomotion_decode_sink_query (GstPad *pad, GstObject *parent, GstQuery *query);
 
 static void
 gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
@@ -293,8 +295,8 @@ gst_locomotion_decode_init (GstLocomotionDecode *self)
   self->sinkpad = gst_pad_new_from_static_template (&sink_template, "sink");
   gst_pad_set_chain_function (self->sinkpad, GST_DEBUG_FUNCPTR (gst_locomotion_decode_chain));
   gst_pad_set_event_function (self->sinkpad, GST_DEBUG_FUNCPTR (gst_locomotion_decode_sink_event));
+  gst_pad_set_query_function (self->sinkpad, GST_DEBUG_FUNCPTR (gst_locomotion_decode_sink_query));
   GST_PAD_SET_PROXY_CAPS (self->sinkpad);
-  GST_PAD_SET_PROXY_ALLOCATION (self->sinkpad);
   gst_element_add_pad (GST_ELEMENT (self), self->sinkpad);
 
   self->srcpad = gst_pad_new_from_static_template (&src_template, "src");
@@ -310,6 +312,7 @@ gst_locomotion_decode_finalize (GObject *object)
   GstLocomotionDecode *self = GST_LOCOMOTION_DECODE (object);
   for (GstMiniObject *o : self->priv->held)
     gst_mini_object_unref (o);
+  gst_clear_caps (&self->priv->caps);
   delete self->priv;
   self->priv = nullptr;
   G_OBJECT_CLASS (parent_class)->finalize (object);
@@ -334,7 +337,6 @@ gst_locomotion_decode_set_property (
 {
   GstLocomotionDecode *self = GST_LOCOMOTION_DECODE (object);
   GstLocomotionDecodePrivate *p = self->priv;
-  bool latency_changed = false;
 
   GST_OBJECT_LOCK (self);
   switch (prop_id) {
@@ -349,7 +351,6 @@ gst_locomotion_decode_set_property (
       p->fps_d = gst_value_get_fraction_denominator (value);
       break;
     case PROP_LATENCY:
-      latency_changed = p->latency != g_value_get_uint (value);
       p->latency = g_value_get_uint (value);
       break;
     case PROP_SIGMA:
@@ -375,8 +376,6 @@ gst_locomotion_decode_set_property (
       break;
   }
   GST_OBJECT_UNLOCK (self);
-  if (latency_changed)
-    gst_element_post_message (GST_ELEMENT (self), gst_message_new_latency (GST_OBJECT (self)));
 }
 
 static void
@@ -485,8 +484,16 @@ gst_locomotion_decode_start (GstLocomotionDecode *self)
       return false;
     }
   }
-  return gst_locomotion_decode_open (self, p->json, json_path, "JSON Lines") &&
-         gst_locomotion_decode_open (self, p->offline, offline_path, "offline JSON Lines");
+  if (!gst_locomotion_decode_open (self, p->json, json_path, "JSON Lines") ||
+      !gst_locomotion_decode_open (self, p->offline, offline_path, "offline JSON Lines")) {
+    /* Closed again, so that a later start opens them afresh. */
+    if (p->json.is_open ())
+      p->json.close ();
+    if (p->offline.is_open ())
+      p->offline.close ();
+    return false;
+  }
+  return true;
 }
 
 static void
@@ -507,11 +514,12 @@ gst_locomotion_decode_stop (GstLocomotionDecode *self)
   p->upstream_camera.reset ();
   p->upstream_fps_n = 0;
   p->have_info = false;
+  gst_clear_caps (&p->caps);
   p->frame = 0;
   p->first_frame = 0;
   p->pts_of_frame.clear ();
   p->last_mode.clear ();
-  p->warned_no_tracks = p->warned_no_flow = p->warned_camera = false;
+  p->warned_no_tracks = p->warned_no_flow = p->warned_camera = p->warned_bad_track = false;
   if (p->json.is_open ())
     p->json.close ();
   if (p->offline.is_open ())
@@ -592,6 +600,21 @@ gst_locomotion_decode_setup (GstLocomotionDecode *self)
         self, LIBRARY, SETTINGS, ("locomotiondecode cannot start decoding."), ("%s", e.what ()));
     return false;
   }
+  /* The delay in time is the held frames at the stream's own rate (which may differ from the
+   * capture rate the gait runs at); the pipeline is told when it changes. */
+  const int lag = p->decoder->params ().latency;
+  GstClockTime delay = 0;
+  if (lag > 0 && GST_VIDEO_INFO_FPS_N (&p->info) > 0)
+    delay = gst_util_uint64_scale (
+        lag, GST_SECOND * GST_VIDEO_INFO_FPS_D (&p->info), GST_VIDEO_INFO_FPS_N (&p->info));
+  else if (lag > 0)
+    delay = (GstClockTime)std::llround (lag * GST_SECOND / p->fps);
+  GST_OBJECT_LOCK (self);
+  const bool changed = p->latency_time != delay;
+  p->latency_time = delay;
+  GST_OBJECT_UNLOCK (self);
+  if (changed)
+    gst_element_post_message (GST_ELEMENT (self), gst_message_new_latency (GST_OBJECT (self)));
   p->first_frame = p->frame;
   p->pts_of_frame.clear ();
   GST_INFO_OBJECT (self, "decoding at %.3f fps, latency %u frames", p->fps, p->latency);
@@ -628,6 +651,21 @@ gst_locomotion_decode_observe (GstLocomotionDecode *self, GstBuffer *buf)
     const GstLocoTrack &t = tracks->tracks[i];
     if (t.status == GST_LOCO_TRACK_TENTATIVE)
       continue;
+    if (!std::isfinite (t.ground_x) || !std::isfinite (t.ground_y) || !std::isfinite (t.vx) ||
+        !std::isfinite (t.vy) || !std::isfinite (t.heading) || !std::isfinite (t.speed) ||
+        !(t.height > 0) || !std::isfinite (t.height) || !std::isfinite (t.x) ||
+        !std::isfinite (t.y) || !std::isfinite (t.w) || !std::isfinite (t.h)) {
+      if (!p->warned_bad_track)
+        GST_ELEMENT_WARNING (self, STREAM, FORMAT, ("locomotiondecode got a malformed track."),
+            ("Track %u has a non-finite position, velocity, heading, height or box; it is left "
+             "undecoded while so.",
+                t.tracking_id));
+      p->warned_bad_track = true;
+      continue;
+    }
+    if (std::any_of (p->observations.begin (), p->observations.end (),
+            [&] (const locomotion::TrackObservation &o) { return o.id == (int)t.tracking_id; }))
+      continue; /* a repeated id: the first one counts */
     locomotion::TrackObservation o;
     o.id = (int)t.tracking_id;
     o.bbox = cv::Rect ((int)std::lround (t.x), (int)std::lround (t.y), (int)std::lround (t.w),
@@ -641,7 +679,13 @@ gst_locomotion_decode_observe (GstLocomotionDecode *self, GstBuffer *buf)
      * tracker's filter puts them: the templates are aligned on them. */
     o.foot_px = cv::Point2d (t.x + 0.5 * t.w, t.y + t.h);
     const GstLocoFlowField *field = mapped ? gst_loco_flow_meta_find (flow, t.tracking_id) : NULL;
-    if (field && field->cols > 0 && field->rows > 0) {
+    /* A field must lie within the data it points into (a meta from elsewhere may not). */
+    const gsize samples = field ? (gsize)field->cols * field->rows : 0;
+    const bool fits = field && samples > 0 && samples <= (1u << 22) && field->step_x > 0 &&
+                      std::isfinite (field->x) && std::isfinite (field->y) &&
+                      field->vectors_offset + samples * 2 * sizeof (gfloat) <= map.size &&
+                      field->valid_offset + samples <= map.size;
+    if (fits) {
       /* Into the core's grid; after videoscale the steps may be fractional: the grid is
        * approximated by the nearest whole step. */
       locomotion::FlowField &f = p->flows[p->observations.size ()];
@@ -750,11 +794,22 @@ static GstFlowReturn
 gst_locomotion_decode_release_all (
     GstLocomotionDecode *self, const std::vector<locomotion::DecodedFrame> &frames)
 {
+  GstLocomotionDecodePrivate *p = self->priv;
   GstFlowReturn ret = GST_FLOW_OK;
   for (const locomotion::DecodedFrame &d : frames) {
-    const GstFlowReturn r = gst_locomotion_decode_release (self, d);
-    if (r != GST_FLOW_OK && ret == GST_FLOW_OK)
-      ret = r;
+    if (ret == GST_FLOW_OK) {
+      ret = gst_locomotion_decode_release (self, d);
+      continue;
+    }
+    /* Downstream refused (flushing, error): the rest are dropped, in step with the decoder. */
+    while (!p->held.empty () && GST_IS_EVENT (p->held.front ())) {
+      gst_mini_object_unref (p->held.front ());
+      p->held.pop_front ();
+    }
+    if (!p->held.empty ()) {
+      gst_mini_object_unref (p->held.front ());
+      p->held.pop_front ();
+    }
   }
   return ret;
 }
@@ -785,7 +840,14 @@ gst_locomotion_decode_write_offline (GstLocomotionDecode *self)
   GST_OBJECT_UNLOCK (self);
   if (!p->decoder || !p->decoder->params ().keep_sequence)
     return true;
-  const std::vector<locomotion::DecodedFrame> frames = p->decoder->whole_sequence (smooth);
+  std::vector<locomotion::DecodedFrame> frames;
+  try {
+    frames = p->decoder->whole_sequence (smooth);
+  } catch (const std::exception &e) {
+    GST_ELEMENT_ERROR (
+        self, LIBRARY, FAILED, ("Whole-sequence decoding failed."), ("%s", e.what ()));
+    return false;
+  }
   if (p->offline.is_open ()) {
     for (const locomotion::DecodedFrame &d : frames) {
       const size_t k = (size_t)(d.frame - p->first_frame);
@@ -897,6 +959,49 @@ gst_locomotion_decode_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
   }
 }
 
+/* Drops the held frames (a flush); their sticky events are kept for the next buffer. */
+static void
+gst_locomotion_decode_flush_held (GstLocomotionDecode *self)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  for (GstMiniObject *o : p->held) {
+    if (GST_IS_EVENT (o)) {
+      GstEvent *event = GST_EVENT (o);
+      if (GST_EVENT_IS_STICKY (event) && GST_EVENT_TYPE (event) != GST_EVENT_SEGMENT &&
+          GST_EVENT_TYPE (event) != GST_EVENT_EOS)
+        gst_pad_store_sticky_event (self->srcpad, event);
+    }
+    gst_mini_object_unref (o);
+  }
+  p->held.clear ();
+}
+
+/* Whether an upstream camera event changes what the decoder projects with. */
+static bool
+gst_locomotion_decode_camera_changed (
+    GstLocomotionDecodePrivate *p, const locomotion::Camera &camera, int fps_n, int fps_d)
+{
+  const locomotion::Camera *old = p->upstream_camera.get ();
+  const bool rate_changed = (p->upstream_fps_n > 0) != (fps_n > 0) ||
+                            (fps_n > 0 && gst_util_fraction_compare (p->upstream_fps_n,
+                                              p->upstream_fps_d, fps_n, fps_d) != 0);
+  return !old || rate_changed || old->image_size () != camera.image_size () ||
+         old->camera_matrix () != camera.camera_matrix () ||
+         old->distortion () != camera.distortion () || old->rvec () != camera.rvec () ||
+         old->tvec () != camera.tvec ();
+}
+
+/* Decides what is held, writes the whole-sequence outputs, and forgets the decoder, before the
+ * frame size, the rate or the camera change. */
+static void
+gst_locomotion_decode_restart (GstLocomotionDecode *self)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  gst_locomotion_decode_drain (self);
+  gst_locomotion_decode_write_offline (self);
+  p->decoder.reset ();
+}
+
 static gboolean
 gst_locomotion_decode_sink_event (GstPad *pad, GstObject *parent, GstEvent *event)
 {
@@ -906,7 +1011,7 @@ gst_locomotion_decode_sink_event (GstPad *pad, GstObject *parent, GstEvent *even
   switch (GST_EVENT_TYPE (event)) {
     case GST_EVENT_FLUSH_STOP:
       /* A flushing seek: the held frames are gone and nobody is where they were. */
-      gst_locomotion_decode_drop_held (p);
+      gst_locomotion_decode_flush_held (self);
       if (p->decoder)
         p->decoder->reset ();
       p->first_frame = p->frame;
@@ -925,53 +1030,80 @@ gst_locomotion_decode_sink_event (GstPad *pad, GstObject *parent, GstEvent *even
     case GST_EVENT_CAPS: {
       GstCaps *caps;
       gst_event_parse_caps (event, &caps);
+      if (p->caps && gst_caps_is_equal (caps, p->caps))
+        return gst_pad_event_default (pad, parent, event);
       GstVideoInfo info;
       if (!gst_video_info_from_caps (&info, caps)) {
-        GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, ("locomotiondecode cannot read the caps."),
-            ("caps: %" GST_PTR_FORMAT, caps));
+        GST_WARNING_OBJECT (self, "not video caps: %" GST_PTR_FORMAT, caps);
         gst_event_unref (event);
         return FALSE;
       }
-      if (p->have_info && gst_video_info_is_equal (&info, &p->info))
-        return gst_pad_event_default (pad, parent, event);
-      /* A new frame size or rate: decide what is held with the old setup, then restart. */
-      gst_locomotion_decode_drain (self);
-      gst_locomotion_decode_write_offline (self);
+      /* New caps: the held frames leave under the old ones, then decoding restarts. */
+      gst_locomotion_decode_restart (self);
+      gst_caps_replace (&p->caps, caps);
       p->info = info;
       p->have_info = true;
-      p->decoder.reset ();
       return gst_pad_event_default (pad, parent, event);
     }
-    case GST_EVENT_SEGMENT:
-      gst_locomotion_decode_drain (self);
-      return gst_pad_event_default (pad, parent, event);
     default:
       break;
   }
 
   std::unique_ptr<locomotion::Camera> camera;
   int fps_n = 0, fps_d = 1;
-  if (loco_camera_event_parse (event, camera, fps_n, fps_d)) {
-    const bool changed = !p->upstream_camera ||
-                         p->upstream_camera->camera_matrix () != camera->camera_matrix () ||
-                         p->upstream_camera->rvec () != camera->rvec () ||
-                         p->upstream_camera->tvec () != camera->tvec () ||
-                         p->upstream_fps_n * fps_d != fps_n * p->upstream_fps_d;
-    if (changed) {
-      GST_INFO_OBJECT (self, "camera and frame rate %d/%d from upstream", fps_n, fps_d);
-      gst_locomotion_decode_drain (self);
-      p->upstream_camera = std::move (camera);
-      p->upstream_fps_n = fps_n;
-      p->upstream_fps_d = fps_d;
-      p->decoder.reset ();
-    }
+  if (loco_camera_event_parse (event, camera, fps_n, fps_d) &&
+      gst_locomotion_decode_camera_changed (p, *camera, fps_n, fps_d)) {
+    GST_OBJECT_LOCK (self);
+    const bool overridden = !p->camera_path.empty () && p->fps_n > 0;
+    GST_OBJECT_UNLOCK (self);
+    GST_INFO_OBJECT (self, "camera and frame rate %d/%d from upstream", fps_n, fps_d);
+    /* Only a change of what is in use restarts the tracks. */
+    if (!overridden && p->decoder)
+      gst_locomotion_decode_restart (self);
+    p->upstream_camera = std::move (camera);
+    p->upstream_fps_n = fps_n;
+    p->upstream_fps_d = fps_d;
   }
-  /* Other serialized events keep their place between the held frames. */
+  /* Other serialized events (segments, tags, ...) keep their place between the held frames. */
   if (GST_EVENT_IS_SERIALIZED (event) && !p->held.empty ()) {
     p->held.push_back (GST_MINI_OBJECT_CAST (event));
     return TRUE;
   }
   return gst_pad_event_default (pad, parent, event);
+}
+
+static gboolean
+gst_locomotion_decode_sink_query (GstPad *pad, GstObject *parent, GstQuery *query)
+{
+  GstLocomotionDecode *self = GST_LOCOMOTION_DECODE (parent);
+  GstLocomotionDecodePrivate *p = self->priv;
+
+  switch (GST_QUERY_TYPE (query)) {
+    case GST_QUERY_ALLOCATION: {
+      if (!gst_pad_peer_query (self->srcpad, query))
+        return FALSE;
+      /* Up to latency + 1 buffers wait here: an upstream pool must hold that many more. */
+      GST_OBJECT_LOCK (self);
+      const guint extra = p->latency + 1;
+      GST_OBJECT_UNLOCK (self);
+      for (guint i = 0; i < gst_query_get_n_allocation_pools (query); i++) {
+        GstBufferPool *pool;
+        guint size, min, max;
+        gst_query_parse_nth_allocation_pool (query, i, &pool, &size, &min, &max);
+        gst_query_set_nth_allocation_pool (
+            query, i, pool, size, min + extra, max == 0 ? 0 : max + extra);
+        if (pool)
+          gst_object_unref (pool);
+      }
+      return TRUE;
+    }
+    case GST_QUERY_DRAIN:
+      /* Everything held leaves before upstream reuses its buffers. */
+      gst_locomotion_decode_drain (self);
+      return gst_pad_query_default (pad, parent, query);
+    default:
+      return gst_pad_query_default (pad, parent, query);
+  }
 }
 
 static gboolean
@@ -987,14 +1119,8 @@ gst_locomotion_decode_src_query (GstPad *pad, GstObject *parent, GstQuery *query
   GstClockTime min, max;
   gst_query_parse_latency (query, &live, &min, &max);
   GST_OBJECT_LOCK (self);
-  const guint frames = self->priv->latency;
+  const GstClockTime ours = self->priv->latency_time;
   GST_OBJECT_UNLOCK (self);
-  const double fps = gst_locomotion_decode_fps (self);
-  if (frames > 0 && !(fps > 0)) {
-    GST_WARNING_OBJECT (self, "latency of %u frames unknown in time without a frame rate", frames);
-    return TRUE;
-  }
-  const GstClockTime ours = frames > 0 ? (GstClockTime)std::llround (frames * GST_SECOND / fps) : 0;
   min += ours;
   if (GST_CLOCK_TIME_IS_VALID (max))
     max += ours;

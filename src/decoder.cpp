@@ -106,9 +106,7 @@ void LocomotionDecoder::end_track(int id)
         }
   }
   if (params_.keep_sequence) {
-    auto life = lives_.find(id);
-    if (life != lives_.end())
-      life->second.path = v.best_path();
+    lives_.at(it->second.life).path = v.best_path();
   }
   tracks_.erase(it);
 }
@@ -146,6 +144,23 @@ std::vector<DecodedFrame> LocomotionDecoder::push(std::int64_t frame,
         throw std::invalid_argument("LocomotionDecoder::push: track id " +
                                     std::to_string(tracks[i].id) + " twice in frame " +
                                     std::to_string(frame));
+  for (const TrackObservation &t : tracks)
+    if (!t.ground.allFinite() || !t.velocity.allFinite() || !std::isfinite(t.heading) ||
+        !std::isfinite(t.height) || !(t.height > 0) || !std::isfinite(t.speed))
+      throw std::invalid_argument("LocomotionDecoder::push: track " + std::to_string(t.id) +
+                                  " in frame " + std::to_string(frame) +
+                                  " has a non-finite position, velocity, heading, height or speed");
+  // The flow is checked here too, as MotionTemplates::match would, so that a bad field throws
+  // before any track has been ended or pushed.
+  for (const TrackObservation &t : tracks)
+    if (t.flow && t.flow->cols > 0 && t.flow->rows > 0) {
+      const size_t n = size_t(t.flow->cols) * size_t(t.flow->rows);
+      if (t.flow->step < 1 || t.flow->vectors.size() != n || t.flow->valid.size() != n)
+        throw std::invalid_argument("LocomotionDecoder::push: track " + std::to_string(t.id) +
+                                    " in frame " + std::to_string(frame) +
+                                    " has a malformed flow field (step must be >= 1 and "
+                                    "vectors/valid must hold cols × rows samples)");
+    }
   next_frame_ = frame + 1;
 
   // Tracks that have ended.
@@ -165,10 +180,12 @@ std::vector<DecodedFrame> LocomotionDecoder::push(std::int64_t frame,
   for (const TrackObservation &t : tracks) {
     auto it = tracks_.find(t.id);
     if (it == tracks_.end()) {
-      it =
-          tracks_.emplace(t.id, TrackState{ViterbiDecoder(hfsm_, history), frame, {}, false}).first;
-      if (params_.keep_sequence)
-        lives_[t.id].first_frame = frame;
+      const TrackState fresh{ViterbiDecoder(hfsm_, history), frame, {}, false, lives_.size()};
+      it = tracks_.emplace(t.id, fresh).first;
+      if (params_.keep_sequence) {
+        lives_.emplace_back();
+        lives_.back().first_frame = frame;
+      }
     }
     TrackState &ts = it->second;
     const TemplateMatch *match = nullptr;
@@ -193,7 +210,7 @@ std::vector<DecodedFrame> LocomotionDecoder::push(std::int64_t frame,
     s.decided.track.flow = nullptr;
     held.slots.push_back(s);
     if (params_.keep_sequence)
-      lives_[t.id].observed.push_back(s.decided.track);
+      lives_.at(ts.life).observed.push_back(s.decided.track);
   }
   pending_.push_back(std::move(held));
   if (params_.keep_sequence)
@@ -239,14 +256,14 @@ std::vector<DecodedFrame> LocomotionDecoder::whole_sequence(bool smooth) const
   const std::int64_t first = frames_seen_.empty() ? 0 : frames_seen_.front();
   for (size_t i = 0; i < out.size(); ++i)
     out[i].frame = frames_seen_[i];
-  for (const auto &[id, life] : lives_) {
-    (void)id;
+  for (const Life &life : lives_) {
     std::vector<int> states(life.path.size());
     for (size_t k = 0; k < states.size(); ++k)
       states[k] = life.path[k].state;
     PhaseFit fit;
     if (smooth)
-      fit = fit_phases(states);
+      // Lines through about two cycles each (see fit_phases).
+      fit = fit_phases(states, 8, int(std::lround(model_.cycle_duration(Mode::Walk) * fps_)));
     for (size_t k = 0; k < life.path.size() && k < life.observed.size(); ++k) {
       DecodedTrack d;
       d.track = life.observed[k];

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 #include <string>
@@ -29,7 +30,7 @@ double wrap_phase(double x)
 
 // Fits frames [begin, end) of one walk/run segment into fit.
 void fit_segment(const std::vector<int> &states, std::size_t begin, std::size_t end, int min_frames,
-                 PhaseFit &fit)
+                 int window, PhaseFit &fit)
 {
   const std::size_t n = end - begin;
   if (n < std::size_t(min_frames)) {
@@ -56,8 +57,24 @@ void fit_segment(const std::vector<int> &states, std::size_t begin, std::size_t 
     design(Eigen::Index(i), 0) = double(i);
     design(Eigen::Index(i), 1) = 1.0;
   }
-  const Eigen::Vector2d kb = design.colPivHouseholderQr().solve(unwrapped);
+  if (window <= 0 || n <= std::size_t(2 * window + 1)) {
+    const Eigen::Vector2d kb = design.colPivHouseholderQr().solve(unwrapped);
+    for (std::size_t i = 0; i < n; ++i) {
+      fit.phase[begin + i] = wrap_phase(kb(0) * double(i) + kb(1));
+      fit.rate[begin + i] = kb(0);
+    }
+    return;
+  }
+  // A line per frame through the frames within ±window of it (clipped to the segment), from
+  // running sums: a stall of the decoded path, or a change of cadence, then only bends the fit
+  // near it instead of tilting the whole segment's line.
+  const std::size_t w = std::size_t(window);
   for (std::size_t i = 0; i < n; ++i) {
+    const std::size_t lo = i > w ? i - w : 0, hi = std::min(n - 1, i + w);
+    const Eigen::Index len = Eigen::Index(hi - lo + 1);
+    const Eigen::Vector2d kb = design.middleRows(Eigen::Index(lo), len)
+                                   .colPivHouseholderQr()
+                                   .solve(unwrapped.segment(Eigen::Index(lo), len));
     fit.phase[begin + i] = wrap_phase(kb(0) * double(i) + kb(1));
     fit.rate[begin + i] = kb(0);
   }
@@ -65,7 +82,7 @@ void fit_segment(const std::vector<int> &states, std::size_t begin, std::size_t 
 
 } // namespace
 
-PhaseFit fit_phases(const std::vector<int> &states, int min_frames)
+PhaseFit fit_phases(const std::vector<int> &states, int min_frames, int window)
 {
   if (min_frames < 2)
     throw std::invalid_argument("fit_phases: min_frames must be at least 2 (a line needs two "
@@ -86,7 +103,7 @@ PhaseFit fit_phases(const std::vector<int> &states, int min_frames)
     while (end < states.size() && mode_of(states[end]) == mode)
       ++end;
     if (mode != Mode::Stand)
-      fit_segment(states, begin, end, min_frames, fit);
+      fit_segment(states, begin, end, min_frames, window, fit);
     begin = end;
   }
   return fit;

@@ -18,6 +18,7 @@ core_tests = [
   'flow',
   'cycles',
   'decode_metrics',
+  'decoder',
   'hfsm',
   'model',
   'motion_template',

@@ -129,6 +129,7 @@ private:
     std::int64_t first_frame = 0;
     TemplateMatch match;
     bool has_match = false;
+    size_t life = 0; // index into lives_ (with keep_sequence)
   };
   struct Slot {
     DecodedTrack decided;
@@ -158,7 +159,9 @@ private:
   MotionTemplates templates_;
   std::map<int, TrackState> tracks_;
   std::deque<Held> pending_;
-  std::map<int, Life> lives_;
+  // Every track life since the last reset, in order of appearance: an id that ends and comes
+  // back starts a new life.
+  std::vector<Life> lives_;
   std::vector<std::int64_t> frames_seen_;
   std::vector<int> ended_;
   std::int64_t next_frame_ = -1;

@@ -28,6 +28,11 @@ struct PhaseFit {
 //
 // Throws std::invalid_argument for a state outside 0..32 (naming its frame) or min_frames < 2 (a
 // line needs two frames).
-PhaseFit fit_phases(const std::vector<int> &states, int min_frames = 8);
+//
+// window > 0 fits a line per frame through the frames within ±window of it instead of one line
+// per segment (the paper's): one stall of the decoded path over a long segment (a cycle lost
+// while the legs were hidden) otherwise tilts the whole line; the local fit keeps the linear
+// relationship where it holds. Segments of at most 2 window + 1 frames get one line either way.
+PhaseFit fit_phases(const std::vector<int> &states, int min_frames = 8, int window = 0);
 
 } // namespace locomotion

@@ -151,3 +151,32 @@ TEST(PhaseFit, BadInputThrowsWithAClearMessage)
   EXPECT_THROW(fit_phases({-1}), std::invalid_argument);
   EXPECT_THROW(fit_phases({0, 1}, 1), std::invalid_argument);
 }
+
+// A decoded path that stalls for a whole cycle in the middle of a long walk: one line for the
+// segment is tilted off everywhere; lines through ±27 frames follow the path except near the
+// stall.
+TEST(PhaseFit, LocalWindowsSurviveACycleLostInALongSegment)
+{
+  const double k = 16 / (1.078 * 25);
+  std::vector<int> states = linear_states(Mode::Walk, k, 2.0, 150);
+  // Frames 150..176 stuck in W8, then the walk goes on one cycle behind where it was heading.
+  states.insert(states.end(), 27, state_of(Mode::Walk, 8));
+  const std::vector<int> after = linear_states(Mode::Walk, k, 8.0, 150);
+  states.insert(states.end(), after.begin(), after.end());
+  // True phase (of the path, away from the stall) and how far each fit strays from it.
+  auto error = [&](const PhaseFit &fit, int from, int to) {
+    double worst = 0;
+    for (int t = from; t < to; ++t)
+      worst = std::max(worst, phase_distance(fit.phase[size_t(t)], phase_of(states[size_t(t)])));
+    return worst;
+  };
+  const PhaseFit whole = fit_phases(states), local = fit_phases(states, 8, 27);
+  std::printf("worst error away from the stall: one line %.2f, local lines %.2f phases\n",
+              std::max(error(whole, 0, 120), error(whole, 210, 327)),
+              std::max(error(local, 0, 120), error(local, 210, 327)));
+  EXPECT_GT(std::max(error(whole, 0, 120), error(whole, 210, 327)), 2.0);
+  EXPECT_LT(error(local, 0, 120), 1.0);
+  EXPECT_LT(error(local, 210, 327), 1.0);
+  for (int t : {10, 100, 250})
+    EXPECT_NEAR(local.rate[size_t(t)], k, 0.02);
+}

@@ -240,3 +240,58 @@ TEST(LocomotionDecode, BadFilesAreErrorsAtStart)
     gst_object_unref(bus);
   }
 }
+
+// A serialized event pushed between frames leaves between the same frames, after the held ones.
+TEST(LocomotionDecode, SerializedEventsKeepTheirPlaceBetweenHeldFrames)
+{
+  Harness t("latency=3");
+  gst_harness_set_src_caps_str(t.h, kCaps);
+  auto custom_events = [&] {
+    int n = 0;
+    while (GstEvent *e = gst_harness_try_pull_event(t.h)) {
+      n += GST_EVENT_TYPE(e) == GST_EVENT_CUSTOM_DOWNSTREAM;
+      gst_event_unref(e);
+    }
+    return n;
+  };
+  ASSERT_EQ(gst_harness_push(t.h, frame(0)), GST_FLOW_OK);
+  ASSERT_EQ(gst_harness_push(t.h, frame(1)), GST_FLOW_OK);
+  ASSERT_TRUE(gst_harness_push_event(
+      t.h, gst_event_new_custom(GST_EVENT_CUSTOM_DOWNSTREAM, gst_structure_new_empty("marker"))));
+  int seen = custom_events();
+  for (int i = 2; i < 5; ++i)
+    ASSERT_EQ(gst_harness_push(t.h, frame(i)), GST_FLOW_OK);
+  EXPECT_EQ(gst_harness_buffers_received(t.h), 2u);
+  seen += custom_events();
+  EXPECT_EQ(seen, 0) << "frames 0 and 1 have left; the marker waits before frame 2";
+  ASSERT_EQ(gst_harness_push(t.h, frame(5)), GST_FLOW_OK);
+  EXPECT_EQ(gst_harness_buffers_received(t.h), 3u);
+  EXPECT_EQ(custom_events(), 1) << "the marker went out with frame 2";
+}
+
+// A track meta with NaN in it is left undecoded, with one warning; the stream goes on.
+TEST(LocomotionDecode, MalformedTracksAreSkippedWithOneWarning)
+{
+  Harness t("latency=0");
+  gst_harness_set_src_caps_str(t.h, kCaps);
+  for (int i = 0; i < 5; ++i) {
+    GstBuffer *b = frame(i);
+    GstLocoTrackMeta *m = gst_buffer_get_loco_track_meta(b);
+    m->tracks[0].ground_x = NAN;
+    ASSERT_EQ(gst_harness_push(t.h, b), GST_FLOW_OK);
+  }
+  EXPECT_EQ(gst_harness_buffers_received(t.h), 5u);
+  int malformed = 0;
+  while (GstMessage *m = gst_bus_pop_filtered(t.bus, GST_MESSAGE_WARNING)) {
+    GError *err = nullptr;
+    gst_message_parse_warning(m, &err, nullptr);
+    malformed += std::string(err->message).find("malformed track") != std::string::npos;
+    g_error_free(err);
+    gst_message_unref(m);
+  }
+  EXPECT_EQ(malformed, 1);
+  EXPECT_EQ(t.count(GST_MESSAGE_ERROR), 0);
+  GstBuffer *b = gst_harness_pull(t.h);
+  EXPECT_EQ(gst_buffer_get_loco_state_meta(b)->n_states, 0u);
+  gst_buffer_unref(b);
+}
