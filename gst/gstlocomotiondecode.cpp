@@ -260,7 +260,8 @@ gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
   g_object_class_install_property (gobject_class, PROP_SMOOTH_PHASE,
       g_param_spec_boolean ("smooth-phase", "Smooth phase",
           "In the whole-sequence outputs (offline-json-location, bvh-location), fit the phase of "
-          "each walk or run segment by a line (the paper's Sec. 2.4) and interpolate the poses",
+          "each walk or run segment linearly (the paper's Sec. 2.4, by lines through windows of "
+          "about two cycles) and interpolate the poses at the fitted phase",
           DEFAULT_PROP_SMOOTH_PHASE, ready));
   /**
    * GstLocomotionDecode:bvh-location:

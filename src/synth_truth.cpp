@@ -3,6 +3,7 @@
 #include <nlohmann/json.hpp>
 
 #include <cmath>
+#include <limits>
 #include <fstream>
 #include <stdexcept>
 
@@ -114,8 +115,19 @@ TruthFrame parse_truth_line(const std::string &text, const std::string &source, 
       if (!js.is_array() || js.size() != size_t(kJointCount))
         fail(source, line,
              "key \"joints2d\" must list " + std::to_string(kJointCount) + " [x, y] points");
-      for (size_t i = 0; i < js.size(); ++i)
-        tr.joints2d[i] = {js[i][0].get<double>(), js[i][1].get<double>()};
+      // null: a joint the decoder could not project (behind the camera).
+      auto coordinate = [&](const json &v) {
+        if (v.is_null())
+          return std::numeric_limits<double>::quiet_NaN();
+        if (!v.is_number())
+          fail(source, line, "key \"joints2d\" holds something that is not a number");
+        return v.get<double>();
+      };
+      for (size_t i = 0; i < js.size(); ++i) {
+        if (!js[i].is_array() || js[i].size() != 2)
+          fail(source, line, "key \"joints2d\" must list [x, y] points");
+        tr.joints2d[i] = {coordinate(js[i][0]), coordinate(js[i][1])};
+      }
     }
     f.tracks.push_back(tr);
   }

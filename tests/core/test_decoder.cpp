@@ -310,7 +310,8 @@ TEST(Decoder, IdThatComesBackGetsItsOwnFramesInTheWholeSequence)
   const std::vector<DecodedFrame> whole = decoder.whole_sequence(false);
   ASSERT_EQ(whole.size(), 25u);
   for (int f = 0; f < 25; ++f) {
-    for (const std::vector<DecodedFrame> *seq : {&streamed, &whole}) {
+    for (const std::vector<DecodedFrame> *seq :
+         std::array<const std::vector<DecodedFrame> *, 2>{&streamed, &whole}) {
       const DecodedFrame &d = (*seq)[size_t(f)];
       const char *which = seq == &whole ? "whole" : "streamed";
       EXPECT_EQ(d.frame, f) << which;
@@ -509,8 +510,9 @@ TEST(Decoder, BadInputThrowsAndLeavesTheStateUnchanged)
       break;
     }
     case 0: // repeats the previous frame
-      if (f > 0)
+      if (f > 0) {
         EXPECT_THROW(decoder.push(f - 1, good(f - 1)), std::invalid_argument) << "frame " << f;
+      }
       break;
     }
     EXPECT_EQ(decoder.held(), std::min(f, params.latency)) << "frame " << f;
@@ -672,9 +674,8 @@ TEST(DecodedJson, EmptyFrameHasAnEmptyTrackList)
   EXPECT_TRUE(j["tracks"].empty());
 }
 
-// A joint behind the camera has NaN pixels, written as JSON null. That is the only way a null
-// joint gets into joints2d. parse_truth_line reads joints2d as numbers, so such a line is read
-// here with nlohmann directly.
+// A joint behind the camera has NaN pixels, written as JSON null (the only way a null joint gets
+// into joints2d), and read back by parse_truth_line as NaN.
 TEST(DecodedJson, JointsBehindTheCameraAreNull)
 {
   REQUIRE_MODEL(model);
@@ -682,9 +683,10 @@ TEST(DecodedJson, JointsBehindTheCameraAreNull)
   DecoderParams params;
   params.latency = 0;
   LocomotionDecoder decoder(model, camera, kFps, params);
-  // 1.2 m in front of a camera 4 m up and tilted down 20°: the feet are behind the camera's
-  // plane, the head in front of it.
-  TrackObservation close = person(1, 0, 0.0, {0, 1.2});
+  // 1.2 m behind the foot of a camera 4 m up that looks along +Y, tilted down 20°: the camera's
+  // plane passes through y = -(4 - z) tan 20°, so the head (z ≈ 1.5, behind it from y ≈ -0.9)
+  // is behind the camera and the feet (z ≈ 0, behind it from y ≈ -1.46) are in front.
+  TrackObservation close = person(1, 0, 0.0, {0, -1.2});
   const std::vector<DecodedFrame> out = decoder.push(0, {close});
   ASSERT_EQ(out.size(), 1u);
   ASSERT_EQ(out[0].tracks.size(), 1u);
@@ -711,11 +713,16 @@ TEST(DecodedJson, JointsBehindTheCameraAreNull)
     for (int c = 0; c < 3; ++c)
       EXPECT_TRUE(j3[size_t(k)][size_t(c)].is_number()) << name;
   }
-  EXPECT_TRUE(j2[size_t(Joint::LAnkle)][0].is_null());
-  EXPECT_TRUE(j2[size_t(Joint::RAnkle)][0].is_null());
-  EXPECT_TRUE(j2[size_t(Joint::Head)][0].is_number());
+  EXPECT_TRUE(j2[size_t(Joint::Head)][0].is_null());
+  EXPECT_TRUE(j2[size_t(Joint::LAnkle)][0].is_number());
+  EXPECT_TRUE(j2[size_t(Joint::RAnkle)][0].is_number());
   EXPECT_GT(nulls, 0);
   EXPECT_LT(nulls, kJointCount);
+  const TruthFrame back = parse_truth_line(decoded_json_line(out[0], 5), "test", 1);
+  ASSERT_EQ(back.tracks.size(), 1u);
+  EXPECT_TRUE(std::isnan(back.tracks[0].joints2d[size_t(Joint::Head)].x));
+  EXPECT_NEAR(back.tracks[0].joints2d[size_t(Joint::LAnkle)].x, d.joints2d[size_t(Joint::LAnkle)].x,
+              5e-3 + 1e-9);
 
   // NaN elsewhere becomes null too (the writer's rule for any non-finite number).
   DecodedFrame hand = out[0];

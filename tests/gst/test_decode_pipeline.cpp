@@ -1,6 +1,9 @@
 // The whole chain with real gst-launch-1.0 on a rendered walk → stand → run scene: modes and
 // phases against the scene's truth, the bus messages, the JSON Lines and BVH outputs.
 #include <glib.h>
+#include <gst/app/gstappsink.h>
+#include <gst/gst.h>
+#include <gst/video/video.h>
 #include <gtest/gtest.h>
 #include <locomotion/bvh.hpp>
 #include <locomotion/decode_metrics.hpp>
@@ -8,6 +11,7 @@
 #include <locomotion/synth_scene.hpp>
 #include <locomotion/synth_truth.hpp>
 #include <locomotion/synth_writer.hpp>
+#include <opencv2/core.hpp>
 
 #include <cstdlib>
 #include <filesystem>
@@ -52,6 +56,48 @@ SpawnResult spawn(const std::vector<std::string> &argv)
   g_free(out);
   g_free(err);
   return r;
+}
+
+// Every frame of a pipeline ending in "appsink name=sink", as BGRx images.
+std::vector<cv::Mat> pull_frames(const std::string &launch, std::string &error)
+{
+  std::vector<cv::Mat> frames;
+  GError *err = nullptr;
+  GstElement *pipe = gst_parse_launch(launch.c_str(), &err);
+  if (!pipe || err) {
+    error = err ? err->message : "cannot build the pipeline";
+    g_clear_error(&err);
+    if (pipe)
+      gst_object_unref(pipe);
+    return frames;
+  }
+  GstElement *sink = gst_bin_get_by_name(GST_BIN(pipe), "sink");
+  gst_element_set_state(pipe, GST_STATE_PLAYING);
+  while (GstSample *sample = gst_app_sink_pull_sample(GST_APP_SINK(sink))) {
+    GstVideoInfo info;
+    gst_video_info_from_caps(&info, gst_sample_get_caps(sample));
+    GstVideoFrame vf;
+    if (gst_video_frame_map(&vf, &info, gst_sample_get_buffer(sample), GST_MAP_READ)) {
+      const cv::Mat view(GST_VIDEO_FRAME_HEIGHT(&vf), GST_VIDEO_FRAME_WIDTH(&vf), CV_8UC4,
+                         GST_VIDEO_FRAME_PLANE_DATA(&vf, 0), GST_VIDEO_FRAME_PLANE_STRIDE(&vf, 0));
+      frames.push_back(view.clone());
+      gst_video_frame_unmap(&vf);
+    }
+    gst_sample_unref(sample);
+  }
+  GstBus *bus = gst_element_get_bus(pipe);
+  if (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
+    GError *e = nullptr;
+    gst_message_parse_error(m, &e, nullptr);
+    error = e->message;
+    g_error_free(e);
+    gst_message_unref(m);
+  }
+  gst_object_unref(bus);
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_object_unref(sink);
+  gst_object_unref(pipe);
+  return frames;
 }
 
 } // namespace
@@ -166,4 +212,82 @@ TEST(DecodePipeline, WalkStandRunIsRecognised)
       EXPECT_GT(clip.frame_count(), 0);
     }
   EXPECT_GE(files, 1);
+}
+
+// The whole chain ending in skeletonoverlay draws the decoded skeleton where the person's true
+// legs are: around most true hip, knee and ankle positions some pixels changed colour.
+TEST(DecodePipeline, OverlayDrawsTheSkeletonOnThePerson)
+{
+  const std::string shared = env("LOCOMOTION_SHARED_DIR");
+  if (shared.empty() || !fs::exists(shared + "/mocap/cmu"))
+    GTEST_SKIP() << "../shared/mocap is not there: the scene cannot be rendered";
+  const fs::path dir = fs::path(env("LOCOMOTION_BUILD_DIR")) / "tests" / "decode-overlay";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const locomotion::Scene scene =
+      locomotion::load_scene(env("LOCOMOTION_SOURCE_DIR") + "/tests/scenes/walk_stand_run.json");
+  locomotion::render_scene(scene, dir.string());
+  const std::string video = (dir / "video.avi").string(), camera = (dir / "camera.yml").string();
+  std::string error;
+  const std::vector<cv::Mat> plain =
+      pull_frames("filesrc location=\"" + video +
+                      "\" ! decodebin ! videoconvert ! video/x-raw,format=BGRx ! "
+                      "appsink name=sink sync=false",
+                  error);
+  ASSERT_EQ(error, "");
+  const std::vector<cv::Mat> drawn = pull_frames(
+      "filesrc location=\"" + video +
+          "\" ! decodebin ! videoconvert ! bgsub ! humantrack camera=\"" + camera +
+          "\" ! motionflow ! locomotiondecode ! skeletonoverlay show-boxes=false "
+          "show-labels=false ! videoconvert ! video/x-raw,format=BGRx ! appsink name=sink "
+          "sync=false",
+      error);
+  ASSERT_EQ(error, "");
+  const std::vector<locomotion::TruthFrame> truth =
+      locomotion::read_truth((dir / "truth.jsonl").string());
+  ASSERT_EQ(plain.size(), truth.size());
+  ASSERT_EQ(drawn.size(), truth.size());
+
+  const locomotion::Joint legs[] = {locomotion::Joint::LHip,   locomotion::Joint::RHip,
+                                    locomotion::Joint::LKnee,  locomotion::Joint::RKnee,
+                                    locomotion::Joint::LAnkle, locomotion::Joint::RAnkle};
+  int checked = 0, marked = 0, frames_drawn = 0;
+  long stray = 0, pixels = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    cv::Mat diff;
+    cv::absdiff(plain[i], drawn[i], diff);
+    const bool any = cv::countNonZero(diff.reshape(1) > 40) > 0;
+    frames_drawn += any;
+    if (truth[i].tracks.empty() || !any)
+      continue;
+    // Away from the person (their box widened by 8 px) nothing is drawn.
+    cv::Mat away(diff.rows, diff.cols, CV_8UC1, cv::Scalar(255));
+    const cv::Rect box = truth[i].tracks[0].bbox;
+    away(cv::Rect(box.x - 8, box.y - 8, box.width + 16, box.height + 16) &
+         cv::Rect(0, 0, diff.cols, diff.rows))
+        .setTo(0);
+    cv::Mat any_channel;
+    cv::reduce(cv::Mat(diff.reshape(1, diff.rows * diff.cols) > 40), any_channel, 1,
+               cv::REDUCE_MAX);
+    stray += cv::countNonZero(any_channel.reshape(1, diff.rows) & away);
+    pixels += cv::countNonZero(away);
+    for (locomotion::Joint j : legs) {
+      const cv::Point2d p = truth[i].tracks[0].joints2d[size_t(j)];
+      const cv::Rect around =
+          cv::Rect(int(p.x) - 4, int(p.y) - 4, 9, 9) & cv::Rect(0, 0, diff.cols, diff.rows);
+      if (around.empty())
+        continue;
+      ++checked;
+      marked += cv::countNonZero(diff(around).reshape(1) > 40) > 0;
+    }
+  }
+  std::printf("skeleton drawn on %d of %zu frames; %d of %d true leg joints have drawn pixels "
+              "within 4 px\n",
+              frames_drawn, truth.size(), marked, checked);
+  std::printf("changed pixels away from the person: %ld of %ld\n", stray, pixels);
+  // Measured: drawn on 141 of 175 frames (those with a decoded track), 844 of 846 joints marked.
+  EXPECT_GT(frames_drawn, int(truth.size()) / 2);
+  ASSERT_GT(checked, 300);
+  EXPECT_GE(double(marked) / checked, 0.9);
+  EXPECT_LT(double(stray) / double(pixels), 0.002);
 }
