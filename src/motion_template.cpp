@@ -100,6 +100,24 @@ void check_state(int state)
                                 std::to_string(kTemplates - 1) + " (standing, 32, has none)");
 }
 
+// Running bounding box of points.
+struct Bounds {
+  double lo_x = std::numeric_limits<double>::infinity(), hi_x = -lo_x, lo_y = lo_x, hi_y = -lo_x;
+  // Grows the box by the four corners of a trapezoid with ends a and b, half widths ha and hb.
+  void add_trapezoid(const Eigen::Vector2d &a, const Eigen::Vector2d &b, double ha, double hb)
+  {
+    const Eigen::Vector2d u = (b - a).normalized(), normal(-u.y(), u.x());
+    for (const Eigen::Vector2d &corner :
+         {Eigen::Vector2d(a + ha * normal), Eigen::Vector2d(a - ha * normal),
+          Eigen::Vector2d(b + hb * normal), Eigen::Vector2d(b - hb * normal)}) {
+      lo_x = std::min(lo_x, corner.x());
+      hi_x = std::max(hi_x, corner.x());
+      lo_y = std::min(lo_y, corner.y());
+      hi_y = std::max(hi_y, corner.y());
+    }
+  }
+};
+
 } // namespace
 
 int TemplateMatch::best() const
@@ -291,16 +309,9 @@ void MotionTemplates::rasterise(int state, int x0, int y0, int step, int cols, i
     const double length = axis.norm();
     const Eigen::Vector2d u = axis / length, normal(-u.y(), u.x());
     // Grid range of the trapezoid's bounding box.
-    double lo_x = std::numeric_limits<double>::infinity(), hi_x = -lo_x, lo_y = lo_x, hi_y = -lo_x;
-    for (const Eigen::Vector2d &corner : {Eigen::Vector2d(limb.a + limb.half_a * normal),
-                                          Eigen::Vector2d(limb.a - limb.half_a * normal),
-                                          Eigen::Vector2d(limb.b + limb.half_b * normal),
-                                          Eigen::Vector2d(limb.b - limb.half_b * normal)}) {
-      lo_x = std::min(lo_x, corner.x());
-      hi_x = std::max(hi_x, corner.x());
-      lo_y = std::min(lo_y, corner.y());
-      hi_y = std::max(hi_y, corner.y());
-    }
+    Bounds bounds;
+    bounds.add_trapezoid(limb.a, limb.b, limb.half_a, limb.half_b);
+    const double lo_x = bounds.lo_x, hi_x = bounds.hi_x, lo_y = bounds.lo_y, hi_y = bounds.hi_y;
     const int c0 = std::max(0, int(std::ceil((lo_x - x0) / step)));
     const int c1 = std::min(cols - 1, int(std::floor((hi_x - x0) / step)));
     const int r0 = std::max(0, int(std::ceil((lo_y - y0) / step)));
@@ -346,23 +357,12 @@ const TemplateMatch &MotionTemplates::match(const Camera &camera, const Template
     project_state(camera, place, s, shift);
 
   // The legs' box: union over the templates of the leg trapezoids' bounding boxes at t.
-  double lo_x = std::numeric_limits<double>::infinity(), hi_x = -lo_x, lo_y = lo_x, hi_y = -lo_x;
+  Bounds legs;
   for (const std::vector<ImageLimb> &limbs : limbs_)
-    for (const ImageLimb &limb : limbs) {
-      if (!limb.leg || !limb.usable)
-        continue;
-      const Eigen::Vector2d axis = (limb.b - limb.a).normalized();
-      const Eigen::Vector2d normal(-axis.y(), axis.x());
-      for (const Eigen::Vector2d &corner : {Eigen::Vector2d(limb.a + limb.half_a * normal),
-                                            Eigen::Vector2d(limb.a - limb.half_a * normal),
-                                            Eigen::Vector2d(limb.b + limb.half_b * normal),
-                                            Eigen::Vector2d(limb.b - limb.half_b * normal)}) {
-        lo_x = std::min(lo_x, corner.x());
-        hi_x = std::max(hi_x, corner.x());
-        lo_y = std::min(lo_y, corner.y());
-        hi_y = std::max(hi_y, corner.y());
-      }
-    }
+    for (const ImageLimb &limb : limbs)
+      if (limb.leg && limb.usable)
+        legs.add_trapezoid(limb.a, limb.b, limb.half_a, limb.half_b);
+  const double lo_x = legs.lo_x, hi_x = legs.hi_x, lo_y = legs.lo_y, hi_y = legs.hi_y;
   cv::Rect box;
   if (lo_x <= hi_x && lo_y <= hi_y) {
     const cv::Size image = camera.image_size();

@@ -11,6 +11,8 @@
 #include "locomotion/synth_truth.hpp"
 #include "locomotion/viterbi.hpp"
 
+#include "../common/test_model.hpp"
+
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 
@@ -35,23 +37,6 @@ namespace
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kFps = 25.0;
-
-// The committed model (data/) comes from meson test's environment.
-bool find_model(std::string &path)
-{
-  const char *source = std::getenv("LOCOMOTION_SOURCE_DIR");
-  if (!source)
-    return false;
-  path = (fs::path(source) / "data" / "locomotion-model.json").string();
-  return fs::exists(path);
-}
-
-#define REQUIRE_MODEL(model)                                                                       \
-  std::string model##_path;                                                                        \
-  if (!find_model(model##_path))                                                                   \
-    GTEST_SKIP() << "LOCOMOTION_SOURCE_DIR/data/locomotion-model.json not found; run through "     \
-                    "meson test";                                                                  \
-  const LocomotionModel model = LocomotionModel::load(model##_path)
 
 // 640 × 480, 4 m up, tilted down 20°, looking along +Y.
 Camera test_camera()

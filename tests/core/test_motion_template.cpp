@@ -7,6 +7,8 @@
 #include "locomotion/synth_truth.hpp"
 #include "locomotion/synth_writer.hpp"
 
+#include "../common/test_model.hpp"
+
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
@@ -50,23 +52,6 @@ namespace
 {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
-
-// The committed model (data/) and the shared mocap come from meson test's environment.
-bool find_model(std::string &path)
-{
-  const char *source = std::getenv("LOCOMOTION_SOURCE_DIR");
-  if (!source)
-    return false;
-  path = (fs::path(source) / "data" / "locomotion-model.json").string();
-  return fs::exists(path);
-}
-
-#define REQUIRE_MODEL(model)                                                                       \
-  std::string model##_path;                                                                        \
-  if (!find_model(model##_path))                                                                   \
-    GTEST_SKIP() << "LOCOMOTION_SOURCE_DIR/data/locomotion-model.json not found; run through "     \
-                    "meson test";                                                                  \
-  const LocomotionModel model = LocomotionModel::load(model##_path)
 
 void expect_point(cv::Point2d got, cv::Point2d want, double tol, const char *what)
 {
