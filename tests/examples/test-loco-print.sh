@@ -10,8 +10,10 @@ if [ ! -d "${LOCOMOTION_SHARED_DIR:-}/mocap/cmu" ]; then
 fi
 rm -rf "$out" && mkdir -p "$out"
 "$scene_tool" render "$scene" -o "$out" > /dev/null
+# No terminal colours in GStreamer's log lines: they end up in meson's XML report.
+export GST_DEBUG_NO_COLOR=1
 "$print" "$out/video.avi" "$out/camera.yml" > "$out/print.txt" 2> "$out/print.err"
-cat "$out/print.err"
+tail -n 1 "$out/print.err"
 frames=$(wc -l < "$out/truth.jsonl")
 grep -q "^$frames frames$" "$out/print.err" || { echo "FAIL: not every frame came out"; exit 1; }
 # Every line is well formed: frame N track ID MODE phase P state S confidence C at X Y m, V m/s.
