@@ -684,8 +684,9 @@ gst_locomotion_decode_observe (GstLocomotionDecode *self, GstBuffer *buf)
     const gsize samples = field ? (gsize)field->cols * field->rows : 0;
     const bool fits = field && samples > 0 && samples <= (1u << 22) && field->step_x > 0 &&
                       std::isfinite (field->x) && std::isfinite (field->y) &&
-                      field->vectors_offset + samples * 2 * sizeof (gfloat) <= map.size &&
-                      field->valid_offset + samples <= map.size;
+                      field->vectors_offset <= map.size &&
+                      samples * 2 * sizeof (gfloat) <= map.size - field->vectors_offset &&
+                      field->valid_offset <= map.size && samples <= map.size - field->valid_offset;
     if (fits) {
       /* Into the core's grid; after videoscale the steps may be fractional: the grid is
        * approximated by the nearest whole step. */

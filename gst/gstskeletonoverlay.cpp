@@ -566,8 +566,11 @@ gst_skeleton_overlay_draw_flow (GstSkeletonOverlay *self, locomotion::Canvas &ca
     const GstLocoFlowField &f = meta->fields[i];
     const gsize n = (gsize)f.cols * f.rows;
     /* The vectors are read in place as float pairs: they must be aligned and inside the data. */
-    if (f.vectors_offset % alignof (cv::Point2f) != 0 ||
-        f.vectors_offset + n * sizeof (cv::Point2f) > map.size || f.valid_offset + n > map.size) {
+    /* Written as subtractions so that no offset can wrap the sums around. */
+    if ((guintptr)(map.data + f.vectors_offset) % alignof (cv::Point2f) != 0 ||
+        n > map.size / sizeof (cv::Point2f) || f.vectors_offset > map.size ||
+        f.vectors_offset > map.size - n * sizeof (cv::Point2f) || f.valid_offset > map.size ||
+        f.valid_offset > map.size - n) {
       GST_WARNING_OBJECT (
           self, "flow field of track %u lies outside its data: not drawn", f.tracking_id);
       continue;

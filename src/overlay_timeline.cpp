@@ -3,6 +3,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -110,9 +111,11 @@ void draw_timeline(Canvas &canvas, const StateTimeline &timeline, const OverlayS
     label.assign(id); // reuses label's storage
     canvas.text(label, {float(area.x) + margin, (top + bottom) * 0.5f + style.text_height * 0.5f},
                 style.font_scale, style.font_thickness, colour);
-    for (int age = 0; age + 1 < timeline.length(); ++age) {
-      const int s0 = timeline.state(i, age + 1), s1 = timeline.state(i, age);
-      const float x1 = right - dx * float(age), x0 = x1 - dx;
+    // A long history on a narrow strip: at most one segment per pixel column.
+    const int stride = std::max(1, int(std::ceil(1.0f / std::max(dx, 1e-6f))));
+    for (int age = 0; age + stride < timeline.length(); age += stride) {
+      const int s0 = timeline.state(i, age + stride), s1 = timeline.state(i, age);
+      const float x1 = right - dx * float(age), x0 = x1 - dx * float(stride);
       if (s0 >= 0 && s1 >= 0)
         canvas.line({x0, y_of(s0)}, {x1, y_of(s1)}, colour, style.line_width);
       else if (s1 >= 0)

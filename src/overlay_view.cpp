@@ -12,9 +12,13 @@ namespace locomotion
 namespace
 {
 
+// Farther than this from the world origin (m) a joint is taken for garbage, not a person.
+constexpr float kFarOffM = 1e4f;
+
 bool finite(const cv::Point3f &p)
 {
-  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z);
+  return std::isfinite(p.x) && std::isfinite(p.y) && std::isfinite(p.z) &&
+         std::abs(p.x) < kFarOffM && std::abs(p.y) < kFarOffM && std::abs(p.z) < kFarOffM;
 }
 
 } // namespace
@@ -88,7 +92,8 @@ ViewProjection fit_view(OverlayView view, const std::vector<OverlayPerson> &peop
 void draw_view(Canvas &canvas, const ViewProjection &p, const std::vector<OverlayPerson> &people,
                const OverlayStyle &style)
 {
-  if (p.view == OverlayView::None)
+  // A few pixels are no inset (and would invert the clamps below).
+  if (p.view == OverlayView::None || p.inset.width < 16 || p.inset.height < 16)
     return;
   const Rgb background{16, 18, 24}, grid{60, 64, 76}, ground{140, 140, 150};
   canvas.rectangle(cv::Rect2f(p.inset), background, -1);
@@ -100,9 +105,17 @@ void draw_view(Canvas &canvas, const ViewProjection &p, const std::vector<Overla
     return cv::Point2f(float(std::clamp(x, p.inset.x + 1.0, p.inset.br().x - 2.0)),
                        float(std::clamp(y, p.inset.y + 1.0, p.inset.br().y - 2.0)));
   };
-  for (double u = p.lo.x; u <= p.hi.x + 1e-9; u += 1.0)
+  // At most about 20 lines each way: people spread over a wide square get a coarser grid.
+  const double step_u = std::max(1.0, std::ceil((p.hi.x - p.lo.x) / 20.0));
+  const double step_v = std::max(1.0, std::ceil((p.hi.y - p.lo.y) / 20.0));
+  const int lines_u = int((p.hi.x - p.lo.x) / step_u + 1e-9),
+            lines_v = int((p.hi.y - p.lo.y) / step_v + 1e-9);
+  for (int i = 0; i <= lines_u; ++i) {
+    const double u = p.lo.x + i * step_u;
     canvas.line(at(u, p.lo.y), at(u, p.hi.y), grid, 1);
-  for (double v = p.lo.y; v <= p.hi.y + 1e-9; v += 1.0) {
+  }
+  for (int i = 0; i <= lines_v; ++i) {
+    const double v = p.lo.y + i * step_v;
     const bool is_ground = p.view == OverlayView::Side && std::abs(v) < 1e-9;
     canvas.line(at(p.lo.x, v), at(p.hi.x, v), is_ground ? ground : grid, is_ground ? 2 : 1);
   }

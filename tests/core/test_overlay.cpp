@@ -489,3 +489,38 @@ TEST(OverlayDraw, FlowArrowsAreSubsampledAndInTheTrackColour)
   f.step = {0, 2};
   EXPECT_THROW(draw_flow(c, f, overlay_style(kH)), std::invalid_argument);
 }
+
+// Garbage 3D joints (10^17 m) are ignored by the fit, and people spread over 2 km get a coarser
+// grid instead of a line per metre; a few-pixel inset draws nothing.
+TEST(OverlayView, FarOffJointsAndWideSpreadsStayCheap)
+{
+  OverlayPerson garbage = person_3d(1, 2.0f, 5.0f);
+  garbage.joints3d[size_t(Joint::Head)] = cv::Point3f(1e17f, 0, 0);
+  const cv::Rect inset(0, 0, 120, 120);
+  const ViewProjection v = fit_view(OverlayView::Top, {garbage}, inset);
+  EXPECT_LT(v.hi.x - v.lo.x, 10.0) << "the far-off head is not part of the view";
+
+  const std::vector<OverlayPerson> spread = {person_3d(1, 0.0f, 0.0f), person_3d(2, 2000.0f, 0.0f)};
+  const ViewProjection wide = fit_view(OverlayView::Top, spread, inset);
+  EXPECT_GE(wide.hi.x - wide.lo.x, 2000.0);
+  cv::Mat bgr(240, 320, CV_8UC3, cv::Scalar(kGrayBgr));
+  Canvas c = Canvas::bgr(bgr);
+  draw_view(c, wide, spread, overlay_style(240));
+  // About 20 vertical grid lines, not 2000: along the rows that no horizontal grid line
+  // crosses, few columns are grid-coloured.
+  int fewest = inset.width;
+  for (int y = 2; y < inset.height - 2; ++y) {
+    int grid_columns = 0;
+    for (int x = 1; x < inset.width - 1; ++x) {
+      const cv::Vec3b p = bgr.at<cv::Vec3b>(y, x);
+      grid_columns += p[0] > 40 && p[0] < 90 && std::abs(int(p[0]) - int(p[2])) < 30;
+    }
+    fewest = std::min(fewest, grid_columns);
+  }
+  EXPECT_LT(fewest, 50);
+
+  cv::Mat tiny(6, 6, CV_8UC3, cv::Scalar(kGrayBgr));
+  Canvas t = Canvas::bgr(tiny);
+  draw_view(t, fit_view(OverlayView::Top, spread, cv::Rect(0, 0, 4, 4)), spread, overlay_style(6));
+  EXPECT_EQ(cv::countNonZero(tiny.reshape(1) != 100), 0);
+}
