@@ -127,6 +127,7 @@ struct GstLocomotionDecodePrivate {
   std::vector<locomotion::FlowField> flows;
   std::vector<locomotion::TrackObservation> observations;
   std::vector<GstLocoState> states;
+  std::vector<locomotion::DecodedFrame> decided;
 };
 
 struct _GstLocomotionDecode {
@@ -926,10 +927,10 @@ gst_locomotion_decode_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
     gst_buffer_unref (buf);
     return GST_FLOW_ERROR;
   }
-  std::vector<locomotion::DecodedFrame> decided;
+  std::vector<locomotion::DecodedFrame> &decided = p->decided;
   try {
     gst_locomotion_decode_observe (self, buf);
-    decided = p->decoder->push (p->frame, p->observations);
+    p->decoder->push (p->frame, p->observations, decided);
   } catch (const std::exception &e) {
     gst_buffer_unref (buf);
     GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Decoding failed."), ("%s", e.what ()));

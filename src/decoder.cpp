@@ -111,11 +111,11 @@ void LocomotionDecoder::end_track(int id)
   tracks_.erase(it);
 }
 
-DecodedFrame LocomotionDecoder::release_front()
+void LocomotionDecoder::release_front(DecodedFrame &out)
 {
   Held &h = pending_.front();
-  DecodedFrame out;
   out.frame = h.frame;
+  out.tracks.clear();
   for (Slot &s : h.slots) {
     if (!s.done) {
       const TrackState &ts = tracks_.at(s.decided.track.id);
@@ -127,12 +127,20 @@ DecodedFrame LocomotionDecoder::release_front()
     }
     out.tracks.push_back(s.decided);
   }
-  pending_.pop_front();
-  return out;
+  spare_.push_back(std::move(h));
+  pending_.erase(pending_.begin());
 }
 
 std::vector<DecodedFrame> LocomotionDecoder::push(std::int64_t frame,
                                                   const std::vector<TrackObservation> &tracks)
+{
+  std::vector<DecodedFrame> decided;
+  push(frame, tracks, decided);
+  return decided;
+}
+
+void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservation> &tracks,
+                             std::vector<DecodedFrame> &decided)
 {
   if (next_frame_ >= 0 && frame != next_frame_)
     throw std::invalid_argument("LocomotionDecoder::push: frame " + std::to_string(frame) +
@@ -175,6 +183,11 @@ std::vector<DecodedFrame> LocomotionDecoder::push(std::int64_t frame,
     end_track(id);
 
   Held held;
+  if (!spare_.empty()) {
+    held = std::move(spare_.back());
+    spare_.pop_back();
+    held.slots.clear();
+  }
   held.frame = frame;
   const int history = params_.keep_sequence ? 0 : params_.latency + 1;
   for (const TrackObservation &t : tracks) {
@@ -205,10 +218,10 @@ std::vector<DecodedFrame> LocomotionDecoder::push(std::int64_t frame,
     const std::array<double, kStates> ll = state_log_likelihood(match, t.speed, prior_, params_);
     ts.viterbi.push(ll.data());
 
-    Slot s;
+    held.slots.emplace_back();
+    Slot &s = held.slots.back();
     s.decided.track = t;
     s.decided.track.flow = nullptr;
-    held.slots.push_back(s);
     if (params_.keep_sequence)
       lives_.at(ts.life).observed.push_back(s.decided.track);
   }
@@ -216,10 +229,13 @@ std::vector<DecodedFrame> LocomotionDecoder::push(std::int64_t frame,
   if (params_.keep_sequence)
     frames_seen_.push_back(frame);
 
-  std::vector<DecodedFrame> out;
-  while (int(pending_.size()) > params_.latency)
-    out.push_back(release_front());
-  return out;
+  size_t n = 0;
+  while (int(pending_.size()) > params_.latency) {
+    if (decided.size() <= n)
+      decided.emplace_back();
+    release_front(decided[n++]);
+  }
+  decided.resize(n);
 }
 
 std::vector<DecodedFrame> LocomotionDecoder::finish()
@@ -231,9 +247,9 @@ std::vector<DecodedFrame> LocomotionDecoder::finish()
   }
   for (int id : ended_)
     end_track(id);
-  std::vector<DecodedFrame> out;
-  while (!pending_.empty())
-    out.push_back(release_front());
+  std::vector<DecodedFrame> out(pending_.size());
+  for (DecodedFrame &d : out)
+    release_front(d);
   return out;
 }
 
@@ -241,6 +257,7 @@ void LocomotionDecoder::reset()
 {
   tracks_.clear();
   pending_.clear();
+  spare_.clear();
   lives_.clear();
   frames_seen_.clear();
   next_frame_ = -1;

@@ -15,7 +15,6 @@
 
 #include <array>
 #include <cstdint>
-#include <deque>
 #include <map>
 #include <optional>
 #include <vector>
@@ -104,6 +103,10 @@ public:
   // final best path. Returns the frames now decided, oldest first (at most one once the lag
   // is full, none while it fills).
   std::vector<DecodedFrame> push(std::int64_t frame, const std::vector<TrackObservation> &tracks);
+  // The same into `decided` (resized to the frames now decided), reusing its storage and the
+  // decoder's own: a stream allocates nothing per frame once its tracks have been seen.
+  void push(std::int64_t frame, const std::vector<TrackObservation> &tracks,
+            std::vector<DecodedFrame> &decided);
   // End of stream: decides and returns every held frame.
   std::vector<DecodedFrame> finish();
   // Frames held, waiting for later evidence.
@@ -148,7 +151,7 @@ private:
 
   void end_track(int id);
   void fill(DecodedTrack &d, int state, double confidence, double phi) const;
-  DecodedFrame release_front();
+  void release_front(DecodedFrame &out);
 
   const LocomotionModel &model_;
   Camera camera_;
@@ -158,7 +161,10 @@ private:
   SpeedPrior prior_;
   MotionTemplates templates_;
   std::map<int, TrackState> tracks_;
-  std::deque<Held> pending_;
+  // Held frames, oldest first; a vector (the oldest leaves by a short move of the rest) so that
+  // a warm stream does not allocate.
+  std::vector<Held> pending_;
+  std::vector<Held> spare_; // released frames, their slot storage kept for the next ones
   // Every track life since the last reset, in order of appearance: an id that ends and comes
   // back starts a new life.
   std::vector<Life> lives_;

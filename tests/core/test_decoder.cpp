@@ -17,6 +17,8 @@
 #include <nlohmann/json.hpp>
 
 #include <algorithm>
+#include <atomic>
+#include <new>
 #include <array>
 #include <cmath>
 #include <cstdint>
@@ -28,6 +30,30 @@
 #include <stdexcept>
 #include <string>
 #include <vector>
+
+// Counts allocations, to check that a warm stream allocates nothing per frame.
+static std::atomic<long> g_allocations{0};
+
+void *operator new(std::size_t size)
+{
+  ++g_allocations;
+  if (void *p = std::malloc(size ? size : 1))
+    return p;
+  throw std::bad_alloc();
+}
+// GCC pairs the free() below with the std::allocator calls it inlines here and warns of a
+// mismatch that is not one: this operator new is malloc.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+void operator delete(void *p) noexcept
+{
+  std::free(p);
+}
+void operator delete(void *p, std::size_t) noexcept
+{
+  std::free(p);
+}
+#pragma GCC diagnostic pop
 
 using namespace locomotion;
 namespace fs = std::filesystem;
@@ -718,4 +744,31 @@ TEST(DecodedJson, JointsBehindTheCameraAreNull)
   EXPECT_TRUE(h["tracks"][0]["joints3d"][size_t(Joint::Head)][1].is_number());
   EXPECT_TRUE(h["tracks"][0]["confidence"].is_null());
   EXPECT_TRUE(h["pts"].is_null());
+}
+
+// Once its tracks have been seen and the lag is full, a stream allocates nothing per frame
+// (speed-only observations; the templates' own test covers match()).
+TEST(LocomotionDecoder, WarmStreamAllocatesNothingPerFrame)
+{
+  REQUIRE_MODEL(model);
+  const Camera camera = test_camera();
+  DecoderParams params;
+  params.latency = 5;
+  LocomotionDecoder decoder(model, camera, kFps, params);
+  std::vector<TrackObservation> tracks(2);
+  std::vector<DecodedFrame> decided;
+  auto push = [&](std::int64_t f) {
+    tracks[0] = person(1, f, 1.4);
+    tracks[1] = person(2, f, 0.0, Eigen::Vector2d(3, 10));
+    decoder.push(f, tracks, decided);
+  };
+  for (std::int64_t f = 0; f < 40; ++f)
+    push(f);
+  const long before = g_allocations.load();
+  for (std::int64_t f = 40; f < 100; ++f) {
+    push(f);
+    ASSERT_EQ(decided.size(), 1u);
+    ASSERT_EQ(decided[0].frame, f - 5);
+  }
+  EXPECT_EQ(g_allocations.load() - before, 0);
 }
