@@ -31,6 +31,7 @@ core_sources = files(
   'synth_truth.cpp',
   'synth_writer.cpp',
   'timeline_plot.cpp',
+  'track_json.cpp',
   'track_metrics.cpp',
   'tracker.cpp',
   'tracker_assignment.cpp',

@@ -1,5 +1,7 @@
 #include "locomotion/synth_truth.hpp"
 
+#include "locomotion/track_json.hpp"
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -14,13 +16,6 @@ namespace
 {
 
 using nlohmann::json;
-
-// Rounds to 1 / per_unit steps (100: 0.01); dividing by the integer factor gives the double
-// nearest the decimal, so the text prints short ("0.1745", not "0.17450000000000002").
-double rounded(double x, double per_unit)
-{
-  return std::round(x * per_unit) / per_unit;
-}
 
 [[noreturn]] void fail(const std::string &source, int line, const std::string &what)
 {
@@ -44,21 +39,12 @@ std::string truth_json_line(const TruthFrame &f)
   for (const TruthTrack &t : f.tracks) {
     ojson joints = ojson::array();
     for (const cv::Point2d &p : t.joints2d)
-      joints.push_back({rounded(p.x, 100), rounded(p.y, 100)});
-    ojson tr;
-    tr["id"] = t.id;
-    tr["bbox"] = {t.bbox.x, t.bbox.y, t.bbox.width, t.bbox.height};
-    tr["ground"] = {rounded(t.ground.x(), 1000), rounded(t.ground.y(), 1000)};
-    tr["height"] = rounded(t.height, 1000);
-    tr["speed"] = rounded(t.speed, 1000);
-    tr["heading"] = rounded(t.heading, 10000);
-    tr["mode"] = mode_name(t.mode);
-    tr["phase"] = t.phase;
-    tr["state"] = t.state;
-    tr["confidence"] = t.confidence;
-    tr["phi"] = rounded(t.phi, 10000);
+      joints.push_back({rounded_json(p.x, 100), rounded_json(p.y, 100)});
+    ojson tr = track_json(t.id, t.bbox, t.ground, t.height, t.speed, t.heading, t.mode, t.phase,
+                          t.state, t.confidence);
+    tr["phi"] = rounded_json(t.phi, 10000);
     tr["joints2d"] = joints;
-    tr["visible"] = rounded(t.visible, 1000);
+    tr["visible"] = rounded_json(t.visible, 1000);
     tracks.push_back(tr);
   }
   ojson line;

@@ -1,6 +1,8 @@
-// The committed default model for core tests, found through meson test's environment.
+// The committed default model for core tests, found through meson test's environment, and the
+// camera the template and decoder tests look through.
 #pragma once
 
+#include <locomotion/camera.hpp>
 #include <locomotion/model.hpp>
 
 #include <cstdlib>
@@ -18,6 +20,18 @@ inline bool find_model(std::string &path)
     return false;
   path = (std::filesystem::path(source) / "data" / "locomotion-model.json").string();
   return std::filesystem::exists(path);
+}
+
+// 640 × 480, 4 m up, tilted down 20°, looking along +Y, 600 px focal length.
+inline locomotion::Camera test_camera()
+{
+  locomotion::SimpleCameraSpec spec;
+  spec.image_width = 640;
+  spec.image_height = 480;
+  spec.focal_length_px = 600;
+  spec.camera_height_m = 4.0;
+  spec.tilt_deg = 20;
+  return locomotion::Camera::from_simple(spec);
 }
 
 } // namespace loco_test_model

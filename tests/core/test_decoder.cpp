@@ -64,17 +64,7 @@ namespace
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 constexpr double kFps = 25.0;
 
-// 640 × 480, 4 m up, tilted down 20°, looking along +Y.
-Camera test_camera()
-{
-  SimpleCameraSpec spec;
-  spec.image_width = 640;
-  spec.image_height = 480;
-  spec.focal_length_px = 600;
-  spec.camera_height_m = 4.0;
-  spec.tilt_deg = 20;
-  return Camera::from_simple(spec);
-}
+using loco_test_model::test_camera;
 
 // Track `id` at `frame`, moving along +X at `speed` from `start` (m). The ground also drifts by
 // 1 cm per frame along +Y so every frame's position is distinct, even standing. No flow: the

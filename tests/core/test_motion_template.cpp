@@ -59,16 +59,7 @@ void expect_point(cv::Point2d got, cv::Point2d want, double tol, const char *wha
   EXPECT_NEAR(got.y, want.y, tol) << what;
 }
 
-Camera test_camera()
-{
-  SimpleCameraSpec spec;
-  spec.image_width = 640;
-  spec.image_height = 480;
-  spec.focal_length_px = 600;
-  spec.camera_height_m = 4.0;
-  spec.tilt_deg = 20;
-  return Camera::from_simple(spec);
-}
+using loco_test_model::test_camera;
 
 // Walking along +X across the view, 8 m in front of the camera (the right side is nearer).
 TemplatePlacement test_placement()
