@@ -1,7 +1,8 @@
 // Tracking accuracy of bgsub ! humantrack ! motionflow on rendered scenes with ground truth:
 // renders each scene given, runs the chain, and prints per scene MOTA, IDF1, ID switches and the
 // median ground-position, speed and height errors (never tune parameters on these scenes).
-// Usage: locomotion-track-bench OUT_DIR SCENE.json...
+// Usage: locomotion-track-bench [--bgsub=PROPS] [--humantrack=PROPS] OUT_DIR SCENE.json...
+//   PROPS: element properties as on a gst-launch line, e.g. --bgsub="shadow-correlation=0".
 #include "loco_test_utils.hpp"
 
 #include <gst/gst.h>
@@ -21,25 +22,38 @@ namespace fs = std::filesystem;
 int main(int argc, char **argv)
 {
   gst_init(&argc, &argv);
-  if (argc < 3) {
-    std::fprintf(stderr, "usage: %s OUT_DIR SCENE.json...\n", argv[0]);
+  std::string bgsub_props, humantrack_props;
+  std::vector<std::string> args;
+  for (int a = 1; a < argc; ++a) {
+    const std::string arg = argv[a];
+    if (arg.rfind("--bgsub=", 0) == 0)
+      bgsub_props = arg.substr(8);
+    else if (arg.rfind("--humantrack=", 0) == 0)
+      humantrack_props = arg.substr(13);
+    else
+      args.push_back(arg);
+  }
+  if (args.size() < 2) {
+    std::fprintf(stderr, "usage: %s [--bgsub=PROPS] [--humantrack=PROPS] OUT_DIR SCENE.json...\n",
+                 argv[0]);
     return 2;
   }
   std::printf("%-22s %6s %6s %6s %5s %5s %5s %8s %8s %8s %7s\n", "scene", "frames", "MOTA", "IDF1",
               "IDSW", "FN", "FP", "ground_m", "speed_ms", "height_m", "fps");
   int status = 0;
-  for (int a = 2; a < argc; ++a) {
-    const std::string name = fs::path(argv[a]).stem().string();
+  for (size_t a = 1; a < args.size(); ++a) {
+    const std::string name = fs::path(args[a]).stem().string();
     try {
-      const locomotion::Scene scene = locomotion::load_scene(argv[a]);
-      const fs::path dir = fs::path(argv[1]) / name;
+      const locomotion::Scene scene = locomotion::load_scene(args[a]);
+      const fs::path dir = fs::path(args[0]) / name;
       fs::create_directories(dir);
       locomotion::render_scene(scene, dir.string());
       const auto truth = locomotion::read_truth((dir / "truth.jsonl").string());
       std::string error;
       const auto t0 = std::chrono::steady_clock::now();
-      const auto seen = loco_test::run_tracking_chain((dir / "video.avi").string(),
-                                                      (dir / "camera.yml").string(), "", error);
+      const auto seen =
+          loco_test::run_tracking_chain((dir / "video.avi").string(), (dir / "camera.yml").string(),
+                                        humantrack_props, error, bgsub_props);
       const double secs =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (!error.empty() || seen.size() != truth.size())

@@ -59,6 +59,9 @@ enum {
   PROP_LEARNING_RATE,
   PROP_DETECT_SHADOWS,
   PROP_SHADOW_THRESHOLD,
+  PROP_SHADOW_CORRELATION,
+  PROP_SHADOW_WINDOW,
+  PROP_SHADOW_TEXTURE,
   PROP_SCALE,
   PROP_MORPH_SIZE,
   PROP_MIN_BLOB_AREA,
@@ -76,6 +79,9 @@ typedef enum {
 #define DEFAULT_PROP_LEARNING_RATE -1.0
 #define DEFAULT_PROP_DETECT_SHADOWS TRUE
 #define DEFAULT_PROP_SHADOW_THRESHOLD 0.5
+#define DEFAULT_PROP_SHADOW_CORRELATION 0.4
+#define DEFAULT_PROP_SHADOW_WINDOW 5
+#define DEFAULT_PROP_SHADOW_TEXTURE 6.0
 #define DEFAULT_PROP_SCALE 1.0
 #define DEFAULT_PROP_MORPH_SIZE 3
 #define DEFAULT_PROP_MIN_BLOB_AREA 100
@@ -90,6 +96,9 @@ struct GstBgSubPrivate {
   double learning_rate = DEFAULT_PROP_LEARNING_RATE;
   bool detect_shadows = DEFAULT_PROP_DETECT_SHADOWS;
   double shadow_threshold = DEFAULT_PROP_SHADOW_THRESHOLD;
+  double shadow_correlation = DEFAULT_PROP_SHADOW_CORRELATION;
+  int shadow_window = DEFAULT_PROP_SHADOW_WINDOW;
+  double shadow_texture = DEFAULT_PROP_SHADOW_TEXTURE;
   double scale = DEFAULT_PROP_SCALE;
   int morph_size = DEFAULT_PROP_MORPH_SIZE;
   int min_blob_area = DEFAULT_PROP_MIN_BLOB_AREA;
@@ -232,6 +241,42 @@ gst_bg_sub_class_init (GstBgSubClass *klass)
           "for shadow; restarts the model",
           0.01, 0.99, DEFAULT_PROP_SHADOW_THRESHOLD, flags));
   /**
+   * GstBgSub:shadow-correlation:
+   *
+   * A cast shadow darkens the ground but leaves its texture visible; grey clothes of the
+   * ground's colour hide it. A pixel MOG2/KNN takes for shadow stays shadow only where the frame
+   * around it correlates with the background at least this much.
+   */
+  g_object_class_install_property (gobject_class, PROP_SHADOW_CORRELATION,
+      g_param_spec_double ("shadow-correlation", "Shadow texture correlation",
+          "A pixel taken for shadow is foreground when, in the shadow-window square around it, "
+          "the frame correlates (normalised cross-correlation of gray levels) with the "
+          "background by less than this: it hides the ground's texture, as clothes do and a "
+          "shadow does not; 0 turns the test off; restarts the model",
+          0.0, 1.0, DEFAULT_PROP_SHADOW_CORRELATION, flags));
+  /**
+   * GstBgSub:shadow-window:
+   *
+   * Side of the square in which shadow-correlation compares frame and background.
+   */
+  g_object_class_install_property (gobject_class, PROP_SHADOW_WINDOW,
+      g_param_spec_int ("shadow-window", "Shadow texture window",
+          "Side in processed pixels of the square in which shadow-correlation compares (odd; an "
+          "even value is rounded up) "
+          "the frame with the background; restarts the model",
+          3, 31, DEFAULT_PROP_SHADOW_WINDOW, flags));
+  /**
+   * GstBgSub:shadow-texture:
+   *
+   * How much texture the ground needs before shadow-correlation can tell shadow from cloth.
+   */
+  g_object_class_install_property (gobject_class, PROP_SHADOW_TEXTURE,
+      g_param_spec_double ("shadow-texture", "Shadow minimum texture",
+          "Standard deviation of the background's gray levels in the shadow-window square "
+          "below which the ground is too flat for shadow-correlation: such pixels stay shadow; "
+          "restarts the model",
+          0.0, 255.0, DEFAULT_PROP_SHADOW_TEXTURE, flags));
+  /**
    * GstBgSub:scale:
    *
    * Processes a reduced copy of each frame, for speed; the meta's mask covers the whole frame
@@ -342,6 +387,19 @@ gst_bg_sub_set_property (GObject *object, guint prop_id, const GValue *value, GP
       p->shadow_threshold = g_value_get_double (value);
       p->model_dirty = true;
       break;
+    case PROP_SHADOW_CORRELATION:
+      p->shadow_correlation = g_value_get_double (value);
+      p->model_dirty = true;
+      break;
+    case PROP_SHADOW_WINDOW:
+      /* The window is centred on its pixel: an even side is rounded up. */
+      p->shadow_window = g_value_get_int (value) | 1;
+      p->model_dirty = true;
+      break;
+    case PROP_SHADOW_TEXTURE:
+      p->shadow_texture = g_value_get_double (value);
+      p->model_dirty = true;
+      break;
     case PROP_SCALE:
       p->scale = g_value_get_double (value);
       p->model_dirty = true;
@@ -389,6 +447,15 @@ gst_bg_sub_get_property (GObject *object, guint prop_id, GValue *value, GParamSp
       break;
     case PROP_SHADOW_THRESHOLD:
       g_value_set_double (value, p->shadow_threshold);
+      break;
+    case PROP_SHADOW_CORRELATION:
+      g_value_set_double (value, p->shadow_correlation);
+      break;
+    case PROP_SHADOW_WINDOW:
+      g_value_set_int (value, p->shadow_window);
+      break;
+    case PROP_SHADOW_TEXTURE:
+      g_value_set_double (value, p->shadow_texture);
       break;
     case PROP_SCALE:
       g_value_set_double (value, p->scale);
@@ -492,6 +559,9 @@ gst_bg_sub_rebuild (GstBgSub *self, const GstVideoInfo *info)
   params.learning_rate = p->learning_rate < 0 ? -1.0 : p->learning_rate;
   params.detect_shadows = p->detect_shadows;
   params.shadow_threshold = p->shadow_threshold;
+  params.shadow_min_correlation = p->shadow_correlation;
+  params.shadow_window = p->shadow_window;
+  params.shadow_min_texture = p->shadow_texture;
   params.morph_size = p->morph_size;
   params.min_blob_area = gst_bg_sub_min_area (p);
   p->model = std::make_unique<locomotion::BackgroundSubtractor> (params);

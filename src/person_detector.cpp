@@ -78,6 +78,11 @@ PersonDetector::PersonDetector(const DetectionParams &p) : params_(p)
   check(p.head_rise_m >= 0 && p.shoulder_half_width_m > 0,
         "head rise must be >= 0 and shoulder half width positive");
   check(p.min_fill >= 0 && p.min_fill <= 1, "minimum fill must be within [0, 1]");
+  check(p.expected_inside > 0 && p.expected_inside <= 1,
+        "expected-box inside fraction must be within (0, 1]");
+  check(p.expected_margin >= 0, "expected-box margin must not be negative");
+  check(p.guided_fill_ratio > 0 && p.guided_fill_ratio <= 1,
+        "guided fill ratio must be within (0, 1]");
 }
 
 bool PersonDetector::height_ok(double h) const
@@ -86,11 +91,10 @@ bool PersonDetector::height_ok(double h) const
          h <= params_.max_height_m + params_.height_tolerance_m;
 }
 
-bool PersonDetector::plausible(const PersonHypothesis &p) const
+bool PersonDetector::plausible(const PersonHypothesis &p, double min_fill) const
 {
   return height_ok(p.height_m) && p.width_m >= params_.min_width_m &&
-         p.width_m <= params_.max_width_m &&
-         foreground_fraction(mask_, scale_, p.box) >= params_.min_fill;
+         p.width_m <= params_.max_width_m && foreground_fraction(mask_, scale_, p.box) >= min_fill;
 }
 
 bool PersonDetector::measure(const Camera &camera, const cv::Rect &box, double head_x,
@@ -152,6 +156,14 @@ double PersonDetector::top_centre_x(const cv::Rect &frame_box) const
 void PersonDetector::detect(const cv::Mat &mask, double mask_scale, const std::vector<Blob> &blobs,
                             const Camera &camera, std::vector<PersonHypothesis> &people)
 {
+  static const std::vector<cv::Rect> none;
+  detect(mask, mask_scale, blobs, camera, none, people);
+}
+
+void PersonDetector::detect(const cv::Mat &mask, double mask_scale, const std::vector<Blob> &blobs,
+                            const Camera &camera, const std::vector<cv::Rect> &expected,
+                            std::vector<PersonHypothesis> &people)
+{
   check(!mask.empty() && mask.type() == CV_8UC1,
         "mask must be a non-empty 8-bit one-channel image");
   check(mask_scale > 0 && std::isfinite(mask_scale), "mask scale must be a positive number");
@@ -174,14 +186,97 @@ void PersonDetector::detect(const cv::Mat &mask, double mask_scale, const std::v
       fragments_.push_back(r);
   }
 
-  // Fragments of one person (legs cut from the torso by a background-coloured belt, say) are
-  // each too short; merge overlapping pairs whose union is one plausible person.
   PersonHypothesis h;
   alone_ok_.resize(fragments_.size());
+  guided_.assign(fragments_.size(), 0);
   for (size_t i = 0; i < fragments_.size(); ++i) {
     const cv::Rect &r = fragments_[i];
     alone_ok_[i] = measure(camera, r, top_centre_x(r), h) && height_ok(h.height_m);
   }
+  if (!expected.empty())
+    merge_expected(camera, expected);
+  merge_pairs(camera);
+
+  for (size_t i = 0; i < fragments_.size(); ++i) {
+    const cv::Rect &r = fragments_[i];
+    // A blob cut by the side of the image has an unknown width (a car half in view looks like
+    // a person): people are detected once wholly in view.
+    if (r.x == 0 || r.x + r.width == frame.width)
+      continue;
+    if (!measure(camera, r, top_centre_x(r), h))
+      continue;
+    const size_t before = people.size();
+    // Wide enough for two people: look for several heads first.
+    const bool whole_ok =
+        plausible(h, guided_[i] ? params_.guided_fill_ratio * params_.min_fill : params_.min_fill);
+    if (h.width_m > 2 * params_.min_separation_m)
+      split(camera, r, people);
+    // A plausible whole is one person unless it shows several heads; an implausible one (a
+    // person beside a car) keeps whatever people its heads give.
+    if (people.size() - before >= 2 || (!whole_ok && people.size() > before))
+      continue;
+    people.resize(before);
+    if (whole_ok)
+      people.push_back(h);
+  }
+}
+
+void PersonDetector::merge_expected(const Camera &camera, const std::vector<cv::Rect> &expected)
+{
+  // Each fragment's owner: the one expected box that holds enough of it (-1: none, or several,
+  // as where two tracked people cross).
+  owner_.assign(fragments_.size(), -1);
+  for (size_t i = 0; i < fragments_.size(); ++i) {
+    const cv::Rect &f = fragments_[i];
+    for (size_t k = 0; k < expected.size(); ++k) {
+      const cv::Rect &e = expected[k];
+      const int mx = static_cast<int>(std::lround(params_.expected_margin * e.width));
+      const int my = static_cast<int>(std::lround(params_.expected_margin * e.height));
+      const cv::Rect grown(e.x - mx, e.y - my, e.width + 2 * mx, e.height + 2 * my);
+      if ((f & grown).area() < params_.expected_inside * f.area())
+        continue;
+      owner_[i] = owner_[i] == -1 ? static_cast<int>(k) : -2;
+    }
+  }
+  PersonHypothesis h;
+  for (size_t k = 0; k < expected.size(); ++k) {
+    // The union of the expected person's fragments, unless two of them are people alone.
+    cv::Rect u;
+    int pieces = 0, whole = 0;
+    for (size_t i = 0; i < fragments_.size(); ++i)
+      if (owner_[i] == static_cast<int>(k)) {
+        u = pieces++ == 0 ? fragments_[i] : (u | fragments_[i]);
+        whole += alone_ok_[i];
+      }
+    if (pieces < 2 || whole > 1 || !measure(camera, u, top_centre_x(u), h) ||
+        !plausible(h, params_.guided_fill_ratio * params_.min_fill))
+      continue;
+    size_t kept = 0;
+    for (size_t i = 0; i < fragments_.size(); ++i) {
+      if (owner_[i] == static_cast<int>(k))
+        continue;
+      fragments_[kept] = fragments_[i];
+      alone_ok_[kept] = alone_ok_[i];
+      guided_[kept] = guided_[i];
+      owner_[kept] = owner_[i];
+      ++kept;
+    }
+    fragments_.resize(kept);
+    alone_ok_.resize(kept);
+    guided_.resize(kept);
+    owner_.resize(kept);
+    fragments_.push_back(u);
+    alone_ok_.push_back(1);
+    guided_.push_back(1);
+    owner_.push_back(-3); // merged: no longer anyone's piece
+  }
+}
+
+void PersonDetector::merge_pairs(const Camera &camera)
+{
+  // Fragments of one person (legs cut from the torso by a background-coloured belt, say) are
+  // each too short; merge overlapping pairs whose union is one plausible person.
+  PersonHypothesis h;
   for (bool merged = true; merged;) {
     merged = false;
     for (size_t i = 0; i < fragments_.size() && !merged; ++i)
@@ -193,35 +288,16 @@ void PersonDetector::detect(const cv::Mat &mask, double mask_scale, const std::v
         if (overlap < 0.5 * std::min(a.width, b.width))
           continue;
         const cv::Rect u = a | b;
-        if (!measure(camera, u, top_centre_x(u), h) || !plausible(h))
+        if (!measure(camera, u, top_centre_x(u), h) || !plausible(h, params_.min_fill))
           continue;
         fragments_[i] = u;
         alone_ok_[i] = 1;
+        guided_[i] = 0;
         fragments_.erase(fragments_.begin() + static_cast<long>(j));
         alone_ok_.erase(alone_ok_.begin() + static_cast<long>(j));
+        guided_.erase(guided_.begin() + static_cast<long>(j));
         merged = true;
       }
-  }
-
-  for (const cv::Rect &r : fragments_) {
-    // A blob cut by the side of the image has an unknown width (a car half in view looks like
-    // a person): people are detected once wholly in view.
-    if (r.x == 0 || r.x + r.width == frame.width)
-      continue;
-    if (!measure(camera, r, top_centre_x(r), h))
-      continue;
-    const size_t before = people.size();
-    // Wide enough for two people: look for several heads first.
-    const bool whole_ok = plausible(h);
-    if (h.width_m > 2 * params_.min_separation_m)
-      split(camera, r, people);
-    // A plausible whole is one person unless it shows several heads; an implausible one (a
-    // person beside a car) keeps whatever people its heads give.
-    if (people.size() - before >= 2 || (!whole_ok && people.size() > before))
-      continue;
-    people.resize(before);
-    if (whole_ok)
-      people.push_back(h);
   }
 }
 
@@ -321,7 +397,7 @@ void PersonDetector::split(const Camera &camera, const cv::Rect &box,
       continue;
     const cv::Rect frame_box = to_frame({roi.x + c0, roi.y + y0, c1 - c0, y1 - y0 + 1}, scale_);
     const double head_x = (roi.x + heads_[i] + 0.5) * scale_ - 0.5;
-    if (measure(camera, frame_box, head_x, h) && plausible(h))
+    if (measure(camera, frame_box, head_x, h) && plausible(h, params_.min_fill))
       people.push_back(h);
   }
 }

@@ -34,6 +34,8 @@ PersonTracker::PersonTracker(const Camera &camera, const TrackerParams &p)
   check(p.standing_speed_mps >= 0, "standing_speed_mps must not be negative");
   check(p.height_frames >= 1, "height_frames must be at least 1");
   check(p.hold_margin >= 0, "hold_margin must not be negative");
+  check(p.reacquire_speed_mps >= 0 && p.reacquire_height_m >= 0,
+        "reacquire speed and height difference must not be negative");
   // Fails now rather than at the first track if a noise level is bad.
   GroundKalman probe(Eigen::Vector2d::Zero(), p.kalman);
 }
@@ -53,9 +55,18 @@ void PersonTracker::update(const cv::Mat &mask, double mask_scale, const std::ve
   check(!started_ || t > last_t_, "frame time " + std::to_string(t) +
                                       " s does not increase (last " + std::to_string(last_t_) +
                                       " s); call reset() after a seek");
-  detector_.detect(mask, mask_scale, blobs, camera_, detections_);
   predict_all(started_ ? t - last_t_ : 0.0);
+  // Where the tracked people should be now: their fragments are grouped there first.
+  expected_.clear();
+  for (const Entry &e : entries_)
+    if (e.track.status != TrackStatus::Tentative) {
+      const cv::Rect r = upright_box(e.filter.position(), e.track.height_m, e.track.width_m);
+      if (!r.empty())
+        expected_.push_back(r);
+    }
+  detector_.detect(mask, mask_scale, blobs, camera_, expected_, detections_);
   associate();
+  reacquire(t);
 
   used_.assign(detections_.size(), 0);
   for (size_t i = 0; i < entries_.size(); ++i) {
@@ -115,7 +126,7 @@ void PersonTracker::associate()
     const GroundKalman &f = entries_[i].filter;
     const Eigen::Vector2d predicted = f.position();
     for (int j = 0; j < cols; ++j) {
-      const Eigen::Vector2d &z = detections_[j].ground;
+      const Eigen::Vector2d z = measured_ground(entries_[i].track, detections_[j]);
       const double d2 = f.mahalanobis2(z);
       const bool gated = (z - predicted).squaredNorm() > gate_max2 || d2 > params_.gate_chi2;
       const cv::Rect &a = entries_[i].track.box, &b = detections_[j].box;
@@ -131,18 +142,68 @@ void PersonTracker::associate()
   solver_.solve(cost_, rows, cols, params_.gate_chi2, match_);
 }
 
+void PersonTracker::reacquire(double t)
+{
+  rows_.clear();
+  cols_.clear();
+  for (size_t i = 0; i < entries_.size(); ++i)
+    if (match_[i] < 0 && entries_[i].track.status == TrackStatus::Lost)
+      rows_.push_back(static_cast<int>(i));
+  if (rows_.empty())
+    return;
+  used_.assign(detections_.size(), 0);
+  for (int j : match_)
+    if (j >= 0)
+      used_[j] = 1;
+  for (size_t j = 0; j < detections_.size(); ++j)
+    if (!used_[j])
+      cols_.push_back(static_cast<int>(j));
+  if (cols_.empty())
+    return;
+  const int rows = static_cast<int>(rows_.size()), cols = static_cast<int>(cols_.size());
+  cost_.assign(static_cast<size_t>(rows) * cols, std::numeric_limits<double>::infinity());
+  for (int r = 0; r < rows; ++r) {
+    const Entry &e = entries_[rows_[r]];
+    const double reach =
+        std::min(params_.gate_max_m, params_.reacquire_speed_mps * (t - e.track.last_seen) +
+                                         2 * params_.kalman.measurement_m);
+    for (int c = 0; c < cols; ++c) {
+      const PersonHypothesis &d = detections_[cols_[c]];
+      bool feet_lost = false;
+      const double dist = (measured_ground(e.track, d, &feet_lost) - e.filter.position()).norm();
+      // A detection that lost its feet is shorter by construction; its head still tells.
+      const bool height_ok =
+          feet_lost || std::abs(d.height_m - e.track.height_m) <= params_.reacquire_height_m;
+      if (dist <= reach && height_ok)
+        cost_[static_cast<size_t>(r) * cols + c] = dist;
+    }
+  }
+  solver_.solve(cost_, rows, cols, params_.gate_max_m * 1.001, second_match_);
+  for (int r = 0; r < rows; ++r)
+    if (second_match_[r] >= 0)
+      match_[rows_[r]] = cols_[second_match_[r]];
+}
+
+Eigen::Vector2d PersonTracker::measured_ground(const Track &k, const PersonHypothesis &d,
+                                               bool *feet_lost) const
+{
+  // Feet lost in the mask (shadow suppression, a leg cut off): stand the known height under the
+  // head instead of trusting the blob's bottom.
+  const bool short_one =
+      k.hits >= params_.height_known_hits && d.height_m < k.height_m - params_.short_detection_m;
+  if (feet_lost)
+    *feet_lost = short_one;
+  if (short_one)
+    if (const auto under_head = camera_.plane_point(d.head_px, k.height_m))
+      return under_head->head<2>();
+  return d.ground;
+}
+
 void PersonTracker::apply_match(Entry &e, const PersonHypothesis &d, double t)
 {
   Track &k = e.track;
-  Eigen::Vector2d z = d.ground;
-  // Feet lost in the mask (shadow suppression, a leg cut off): stand the known height under the
-  // head instead of trusting the blob's bottom.
-  const bool feet_lost =
-      k.hits >= params_.height_known_hits && d.height_m < k.height_m - params_.short_detection_m;
-  if (feet_lost) {
-    if (const auto under_head = camera_.plane_point(d.head_px, k.height_m))
-      z = under_head->head<2>();
-  }
+  bool feet_lost = false;
+  const Eigen::Vector2d z = measured_ground(k, d, &feet_lost);
   if (k.hits > 0) // a new track starts at its detection already
     e.filter.correct(z);
   ++k.hits;
@@ -192,14 +253,27 @@ void PersonTracker::refresh(Entry &e) const
   k.head_px = camera_.project(foot + Eigen::Vector3d(0, 0, k.height_m));
   if (e.detected)
     return;
-  // Not seen this frame: the box of the predicted person, upright at its ground position.
-  const double half_w = 0.5 * k.width_m * across_px_per_m(camera_, foot);
-  const double x0 = k.foot_px.x - half_w, x1 = k.foot_px.x + half_w;
-  const double y0 = k.head_px.y + 0.5, y1 = k.foot_px.y + 0.5; // outer pixel edges
-  if (std::isfinite(x0) && std::isfinite(x1) && std::isfinite(y0) && std::isfinite(y1))
-    k.box = cv::Rect(
-        cv::Point(static_cast<int>(std::lround(x0 + 0.5)), static_cast<int>(std::lround(y0))),
-        cv::Point(static_cast<int>(std::lround(x1 + 0.5)), static_cast<int>(std::lround(y1))));
+  // Not seen this frame: the box of the predicted person.
+  const cv::Rect predicted = upright_box(k.ground, k.height_m, k.width_m);
+  if (!predicted.empty())
+    k.box = predicted;
+}
+
+cv::Rect PersonTracker::upright_box(const Eigen::Vector2d &ground, double height_m,
+                                    double width_m) const
+{
+  const Eigen::Vector3d foot(ground.x(), ground.y(), 0.0);
+  const cv::Point2d foot_px = camera_.project(foot);
+  const cv::Point2d head_px = camera_.project(foot + Eigen::Vector3d(0, 0, height_m));
+  const double half_w = 0.5 * width_m * across_px_per_m(camera_, foot);
+  const double x0 = foot_px.x - half_w, x1 = foot_px.x + half_w;
+  const double y0 = head_px.y + 0.5, y1 = foot_px.y + 0.5; // outer pixel edges
+  if (!(std::isfinite(x0) && std::isfinite(x1) && std::isfinite(y0) && std::isfinite(y1)) ||
+      std::max({std::abs(x0), std::abs(x1), std::abs(y0), std::abs(y1)}) > 1e6)
+    return {};
+  return cv::Rect(
+      cv::Point(static_cast<int>(std::lround(x0 + 0.5)), static_cast<int>(std::lround(y0))),
+      cv::Point(static_cast<int>(std::lround(x1 + 0.5)), static_cast<int>(std::lround(y1))));
 }
 
 std::vector<cv::Rect> PersonTracker::hold_regions() const

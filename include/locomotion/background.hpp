@@ -30,6 +30,15 @@ struct BackgroundParams {
   // is shadow (OpenCV's tau, default 0.5); raise it when dark clothes on a light ground are taken
   // for shadow.
   double shadow_threshold = 0.5;
+  // A cast shadow darkens the ground but leaves its texture visible; clothes of the ground's
+  // colour hide it. A pixel the model takes for shadow is foreground when, in the
+  // shadow_window px square around it, the gray frame correlates with the gray background by
+  // less than shadow_min_correlation (normalised cross-correlation, after Jacques, Jung & Musse,
+  // SIBGRAPI 2005). Where the background is too flat to tell (local standard deviation below
+  // shadow_min_texture gray levels) the pixel stays shadow. 0 turns the test off.
+  double shadow_min_correlation = 0.4;
+  int shadow_window = 5;
+  double shadow_min_texture = 6.0;
   // Side of the square structuring element for opening then closing; 0 disables clean-up.
   int morph_size = 3;
   // Connected components smaller than this many pixels (in processing resolution) are dropped.
@@ -81,6 +90,14 @@ private:
   void prepare(const cv::Mat &frame);
   // The model's learning rate for the next frame, as OpenCV would choose it when automatic.
   double effective_learning_rate() const;
+  // Takes the model's background image into background_ unless the copy there is recent.
+  void refresh_background();
+  // Turns raw_'s shadow pixels that hide the background's texture into foreground.
+  void restore_textured_shadows(const cv::Mat &frame);
+  bool tests_shadow_texture() const
+  {
+    return params_.detect_shadows && params_.shadow_min_correlation > 0;
+  }
   // Cleans raw_ into mask and finds the blobs (shadows kept as 127 if asked).
   void finish(cv::Mat &mask, std::vector<Blob> &blobs, bool keep_shadows);
   // Writes into raw_, inside the held rectangles only, the classification of frame against the
@@ -98,6 +115,12 @@ private:
   // background pasted into the held rectangles, and the learning-free classification.
   std::vector<cv::Rect> held_;
   cv::Mat background_, composite_, held_raw_;
+  // Scratch of the shadow texture test, one tile (grown by the window) at a time: gray frame and
+  // background, their products and box-filtered means.
+  std::vector<char> shadow_tiles_;
+  cv::Mat tile_gray_[2], tile_product_, tile_sum_[2], tile_sqsum_[2], tile_cross_;
+  // frames_ when background_ was last taken from the model (-1: never for this model).
+  long background_at_ = -1;
 };
 
 // Finds connected components of mask == 255 of at least min_area pixels; drops smaller ones from

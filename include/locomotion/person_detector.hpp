@@ -34,6 +34,13 @@ struct DetectionParams {
   double shoulder_half_width_m = 0.25;
   // Fraction of foreground pixels a person's box must hold (rejects sparse chance merges).
   double min_fill = 0.25;
+  // Fragments that lie within the box where a tracked person is expected (at least
+  // expected_inside of each fragment's box inside it, the box grown by expected_margin of its
+  // width and height per side) are taken as pieces of that person and merged first; such a
+  // merge needs only guided_fill_ratio of min_fill (the track is the evidence the fill lacks).
+  double expected_inside = 0.7;
+  double expected_margin = 0.15;
+  double guided_fill_ratio = 0.5;
 };
 
 // One detected person in frame pixels and on the ground.
@@ -69,6 +76,12 @@ public:
   // size that does not match the camera image at that scale.
   void detect(const cv::Mat &mask, double mask_scale, const std::vector<Blob> &blobs,
               const Camera &camera, std::vector<PersonHypothesis> &people);
+  // As above, with the frame-pixel boxes where tracked people are expected (a tracker's
+  // predictions): fragments inside one of them, and in no other, are merged into that person
+  // when their union is a plausible person.
+  void detect(const cv::Mat &mask, double mask_scale, const std::vector<Blob> &blobs,
+              const Camera &camera, const std::vector<cv::Rect> &expected,
+              std::vector<PersonHypothesis> &people);
 
   const DetectionParams &params() const { return params_; }
 
@@ -80,7 +93,11 @@ private:
   // Frame column of the middle of the foreground at the top of a box.
   double top_centre_x(const cv::Rect &frame_box) const;
   bool height_ok(double h) const;
-  bool plausible(const PersonHypothesis &p) const;
+  bool plausible(const PersonHypothesis &p, double min_fill) const;
+  // Merges the fragments that lie in one expected box only (see DetectionParams).
+  void merge_expected(const Camera &camera, const std::vector<cv::Rect> &expected);
+  // Merges overlapping pairs of fragments too short alone into plausible people.
+  void merge_pairs(const Camera &camera);
   // Splits one wide box at its head candidates; appends the plausible people.
   void split(const Camera &camera, const cv::Rect &box, std::vector<PersonHypothesis> &people);
 
@@ -90,6 +107,8 @@ private:
   double scale_ = 1;
   std::vector<cv::Rect> fragments_;
   std::vector<char> alone_ok_;
+  std::vector<char> guided_; // merged from an expected box: the lower fill applies
+  std::vector<int> owner_;
   std::vector<int> top_, bottom_, heads_;
 };
 

@@ -32,6 +32,13 @@ struct TrackerParams {
   // when the ground gate rejects it: a mask that loses the feet for a frame moves the foot point
   // far in depth while the box barely moves.
   double gate_iou = 0.4;
+  // A lost track that the gates above leave unmatched may take an unmatched detection within
+  // the distance a person moving at reacquire_speed_mps covers since it was last seen (plus
+  // twice the measurement noise, at most gate_max_m), if their heights differ by at most
+  // reacquire_height_m: a person who starts to run, or reappears from behind something, keeps
+  // their id.
+  double reacquire_speed_mps = 4.0;
+  double reacquire_height_m = 0.2;
   // Once a track's height is known (after this many hits), a detection shorter than it by more
   // than short_detection_m has lost its feet: its ground position is taken under the head.
   int height_known_hits = 5;
@@ -121,10 +128,18 @@ private:
   };
   void predict_all(double dt);
   void associate();
+  // Second pass: lost tracks against the detections left over (see reacquire_speed_mps).
+  void reacquire(double t);
   void apply_match(Entry &e, const PersonHypothesis &d, double t);
+  // The ground point a detection gives this track: its foot point, or the point under its head
+  // at the track's height when it is too short (feet lost; *feet_lost says which).
+  Eigen::Vector2d measured_ground(const Track &k, const PersonHypothesis &d,
+                                  bool *feet_lost = nullptr) const;
   void apply_miss(Entry &e, const cv::Mat &mask, double mask_scale);
   // Updates the track's ground, image and motion fields from its filter.
   void refresh(Entry &e) const;
+  // Frame-pixel box of an upright person standing at a ground point (empty if not in view).
+  cv::Rect upright_box(const Eigen::Vector2d &ground, double height_m, double width_m) const;
 
   Camera camera_;
   TrackerParams params_;
@@ -133,8 +148,9 @@ private:
   std::vector<Entry> entries_;
   std::vector<Track> tracks_;
   std::vector<PersonHypothesis> detections_;
+  std::vector<cv::Rect> expected_;
   std::vector<double> cost_;
-  std::vector<int> match_;
+  std::vector<int> match_, rows_, cols_, second_match_;
   std::vector<char> used_;
   double last_t_ = 0;
   bool started_ = false;

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <functional>
 #include <random>
 
 using namespace locomotion;
@@ -97,6 +98,78 @@ TEST(BackgroundSubtractor, ShadowIsNotForeground)
     plain.apply(frame, mask, blobs);
   }
   EXPECT_GE(iou(mask, shadow), 0.8);
+}
+
+namespace
+{
+
+// A gray, tinted ground of 3 × 3 px tiles of random brightness 110-150 (standard deviation about
+// 12 gray levels: texture a shadow leaves visible).
+cv::Mat textured_ground(cv::Size size)
+{
+  std::mt19937 rng(21);
+  std::uniform_int_distribution<int> level(110, 150);
+  cv::Mat bg(size, CV_8UC3);
+  for (int y = 0; y < size.height; y += 3)
+    for (int x = 0; x < size.width; x += 3) {
+      const double v = level(rng);
+      bg(cv::Rect(x, y, 3, 3) & cv::Rect(0, 0, size.width, size.height))
+          .setTo(cv::Scalar(v * 0.95, v, v * 1.05));
+    }
+  return bg;
+}
+
+// Foreground fraction of a 40 × 40 region moving over the textured ground, darkened by paint.
+double moving_region_foreground(const BackgroundParams &p,
+                                const std::function<void(cv::Mat &)> &paint)
+{
+  const cv::Mat bg = textured_ground({160, 120});
+  std::mt19937 rng(4);
+  BackgroundSubtractor sub(p);
+  cv::Mat mask;
+  std::vector<Blob> blobs;
+  cv::Rect region;
+  for (int i = 0; i < 60; ++i) {
+    cv::Mat frame = bg.clone();
+    if (i >= 40) {
+      region = cv::Rect(20 + 4 * (i - 40), 30, 40, 40);
+      cv::Mat roi = frame(region);
+      paint(roi);
+    }
+    add_noise(frame, rng);
+    sub.apply(frame, mask, blobs);
+  }
+  return cv::countNonZero(mask(region) == kMaskForeground) / double(region.area());
+}
+
+} // namespace
+
+TEST(BackgroundSubtractor, ClothesThatHideTheGroundsTextureAreNotShadow)
+{
+  // A shadow darkens the ground to 0.6 and its tiles still show; cloth of the same colour and
+  // brightness (0.6 of the mean ground) hides them. MOG2 alone takes both for shadow.
+  auto shadow = [](cv::Mat &roi) { roi.convertTo(roi, -1, 0.6, 0); };
+  auto cloth = [](cv::Mat &roi) {
+    roi.setTo(cv::Scalar(0.6 * 130 * 0.95, 0.6 * 130, 0.6 * 130 * 1.05));
+  };
+  const BackgroundParams with_test;
+  BackgroundParams without_test;
+  without_test.shadow_min_correlation = 0;
+  EXPECT_LT(moving_region_foreground(with_test, shadow), 0.05);
+  // All of the cloth but about half a window along its edges, where the window sees ground too.
+  EXPECT_GT(moving_region_foreground(with_test, cloth), 0.7);
+  EXPECT_LT(moving_region_foreground(without_test, cloth), 0.1);
+  // On a flat ground the two cannot be told apart: the pixel stays shadow.
+  BackgroundParams demanding;
+  demanding.shadow_min_texture = 20;
+  EXPECT_LT(moving_region_foreground(demanding, cloth), 0.1);
+
+  BackgroundParams bad = with_test;
+  bad.shadow_window = 4;
+  EXPECT_THROW(BackgroundSubtractor{bad}, std::invalid_argument);
+  bad = with_test;
+  bad.shadow_min_correlation = 1.5;
+  EXPECT_THROW(BackgroundSubtractor{bad}, std::invalid_argument);
 }
 
 TEST(BackgroundSubtractor, KnnFindsTheSquareToo)

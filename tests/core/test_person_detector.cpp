@@ -138,3 +138,37 @@ TEST(PersonDetector, RejectsBadInput)
   p.min_fill = 1.5;
   EXPECT_THROW(PersonDetector{p}, std::invalid_argument);
 }
+
+TEST(PersonDetector, PiecesInsideAnExpectedBoxMakeOnePerson)
+{
+  // Head, chest and two shins, apart in the mask (clothes of the ground's colour between them):
+  // no pair of them is a person, all four together are, where a track expects one.
+  const Camera cam = tracker_scene::test_camera();
+  Scene scene(cam, 1);
+  const double x = 0.5, y = 8;
+  scene.quad(x - 0.1, x + 0.1, y, 1.5, 1.75);      // head
+  scene.quad(x - 0.225, x + 0.225, y, 0.95, 1.35); // chest
+  scene.quad(x - 0.23, x - 0.13, y, 0.0, 0.45);    // shins
+  scene.quad(x + 0.13, x + 0.23, y, 0.0, 0.45);
+  ASSERT_EQ(scene.blobs().size(), 4u);
+  for (const auto &h : detect(scene))
+    ADD_FAILURE() << "without the track: " << h.box << " h " << h.height_m << " w " << h.width_m
+                  << " at " << h.ground.transpose();
+
+  const cv::Point2d foot = cam.project(Eigen::Vector3d(x, y, 0));
+  const cv::Point2d head = cam.project(Eigen::Vector3d(x, y, 1.75));
+  const double half_w = 0.25 * across_px_per_m(cam, Eigen::Vector3d(x, y, 0));
+  const cv::Rect expected(cv::Point(int(foot.x - half_w), int(head.y)),
+                          cv::Point(int(foot.x + half_w), int(foot.y)));
+  PersonDetector detector;
+  std::vector<PersonHypothesis> people;
+  detector.detect(scene.mask, scene.scale, scene.blobs(), cam, {expected}, people);
+  ASSERT_EQ(people.size(), 1u);
+  EXPECT_NEAR(people[0].height_m, 1.75, 0.05);
+  EXPECT_LT((people[0].ground - Eigen::Vector2d(x, y)).norm(), 0.1);
+
+  // Pieces that two expected boxes share (two tracked people crossing) are nobody's.
+  const cv::Rect beside = expected + cv::Point(expected.width / 3, 0);
+  detector.detect(scene.mask, scene.scale, scene.blobs(), cam, {expected, beside}, people);
+  EXPECT_TRUE(people.empty());
+}

@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <cmath>
 #include <functional>
 
@@ -208,6 +210,59 @@ TEST(PersonTracker, AFragmentedPersonGivesOneTrack)
   ASSERT_EQ(tracker.tracks().size(), 1u);
   EXPECT_NEAR(tracker.tracks()[0].height_m, 1.75, 0.05);
   EXPECT_NEAR(tracker.tracks()[0].speed_mps, 1.3, 0.1);
+}
+
+TEST(PersonTracker, AStandingPersonWhoBreaksIntoARunKeepsTheId)
+{
+  // Stands for 2 s, then runs at 3.5 m/s; the mask loses them for the first 6 frames of the run
+  // (0.7 m: beyond the gate of a filter that has learned they stand still).
+  const Camera cam = tracker_scene::test_camera();
+  auto at = [](double t) {
+    const double run_from = 60 / kFps;
+    return Eigen::Vector2d(-1 + 3.5 * std::max(0.0, t - run_from), 8);
+  };
+  auto ids_after = [&](const TrackerParams &p) {
+    Scene scene(cam, 1);
+    PersonTracker tracker(cam, p);
+    std::vector<int> ids;
+    run(
+        tracker, scene, 90,
+        [&](Scene &s, double t) {
+          if (t < 60 / kFps || t >= 66 / kFps)
+            s.person(at(t).x(), at(t).y());
+        },
+        [&](int i, double) {
+          if (i >= 66)
+            for (const Track &k : tracker.tracks())
+              if (k.status == TrackStatus::Confirmed &&
+                  std::find(ids.begin(), ids.end(), k.id) == ids.end())
+                ids.push_back(k.id);
+        });
+    return ids;
+  };
+  EXPECT_EQ(ids_after({}), std::vector<int>{1});
+  // The second pass is what keeps the id: without it the runner is a new person.
+  TrackerParams no_reacquire;
+  no_reacquire.reacquire_speed_mps = 0;
+  EXPECT_EQ(ids_after(no_reacquire), std::vector<int>{2});
+}
+
+TEST(PersonTracker, AReacquiredPersonMustBeOfTheirHeight)
+{
+  // Someone else, 0.3 m taller, appears where a lost person was: a new id.
+  const Camera cam = tracker_scene::test_camera();
+  Scene scene(cam, 1);
+  PersonTracker tracker(cam);
+  run(tracker, scene, 60, [&](Scene &s, double t) {
+    if (t < 30 / kFps)
+      s.person(0, 8, 1.6);
+    else if (t >= 35 / kFps)
+      s.person(0.5, 8, 1.9);
+  });
+  bool other = false;
+  for (const Track &k : tracker.tracks())
+    other = other || (k.id != 1 && k.status == TrackStatus::Confirmed);
+  EXPECT_TRUE(other);
 }
 
 TEST(PersonTracker, APersonWhoStopsKeepsHeadingAndId)

@@ -81,12 +81,13 @@ cv::Mat moving_square_frame(const cv::Mat &background, int i, int still, cv::Rec
 }
 
 std::vector<ChainFrame> run_tracking_chain(const std::string &video, const std::string &camera,
-                                           const std::string &humantrack_extra, std::string &error)
+                                           const std::string &humantrack_extra, std::string &error,
+                                           const std::string &bgsub_extra)
 {
   error.clear();
   const std::string launch = "filesrc location=\"" + video +
-                             "\" ! decodebin ! videoconvert ! bgsub ! humantrack camera=\"" +
-                             camera + "\" " + humantrack_extra +
+                             "\" ! decodebin ! videoconvert ! bgsub " + bgsub_extra +
+                             " ! humantrack camera=\"" + camera + "\" " + humantrack_extra +
                              " ! motionflow ! appsink name=sink sync=false";
   GError *err = nullptr;
   GstElement *pipe = gst_parse_launch(launch.c_str(), &err);

@@ -43,11 +43,12 @@ struct ChainFrame {
   int flow_fields = 0, flow_valid = 0; // flow meta: fields, measured samples
 };
 
-// Runs `filesrc ! decodebin ! videoconvert ! bgsub ! humantrack camera=CAMERA EXTRA ! motionflow
-// ! appsink` over a video file; every frame's metas, in order. A pipeline error is returned in
-// *error (empty when none).
+// Runs `filesrc ! decodebin ! videoconvert ! bgsub BGSUB_EXTRA ! humantrack camera=CAMERA EXTRA !
+// motionflow ! appsink` over a video file; every frame's metas, in order. A pipeline error is
+// returned in *error (empty when none).
 std::vector<ChainFrame> run_tracking_chain(const std::string &video, const std::string &camera,
-                                           const std::string &humantrack_extra, std::string &error);
+                                           const std::string &humantrack_extra, std::string &error,
+                                           const std::string &bgsub_extra = "");
 
 // The confirmed and lost tracks of a frame, for scoring (tentative ones are not yet people).
 std::vector<locomotion::ObservedTrack> observed_tracks(const ChainFrame &frame);
