@@ -24,6 +24,22 @@ inline cv::Mat make_background(cv::Size size, unsigned seed = 1)
   return bg;
 }
 
+// A gray, tinted ground of 3 × 3 px tiles of random brightness 110-150 (standard deviation about
+// 12 gray levels: texture a shadow leaves visible).
+inline cv::Mat textured_ground(cv::Size size)
+{
+  std::mt19937 rng(21);
+  std::uniform_int_distribution<int> level(110, 150);
+  cv::Mat bg(size, CV_8UC3);
+  for (int y = 0; y < size.height; y += 3)
+    for (int x = 0; x < size.width; x += 3) {
+      const double v = level(rng);
+      bg(cv::Rect(x, y, 3, 3) & cv::Rect(0, 0, size.width, size.height))
+          .setTo(cv::Scalar(v * 0.95, v, v * 1.05));
+    }
+  return bg;
+}
+
 // Intersection over union of mask == 255 and a rectangle (clipped to the mask).
 inline double mask_iou(const cv::Mat &mask, const cv::Rect &r)
 {

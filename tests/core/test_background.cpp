@@ -103,27 +103,11 @@ TEST(BackgroundSubtractor, ShadowIsNotForeground)
 namespace
 {
 
-// A gray, tinted ground of 3 × 3 px tiles of random brightness 110-150 (standard deviation about
-// 12 gray levels: texture a shadow leaves visible).
-cv::Mat textured_ground(cv::Size size)
-{
-  std::mt19937 rng(21);
-  std::uniform_int_distribution<int> level(110, 150);
-  cv::Mat bg(size, CV_8UC3);
-  for (int y = 0; y < size.height; y += 3)
-    for (int x = 0; x < size.width; x += 3) {
-      const double v = level(rng);
-      bg(cv::Rect(x, y, 3, 3) & cv::Rect(0, 0, size.width, size.height))
-          .setTo(cv::Scalar(v * 0.95, v, v * 1.05));
-    }
-  return bg;
-}
-
 // Foreground fraction of a 40 × 40 region moving over the textured ground, darkened by paint.
 double moving_region_foreground(const BackgroundParams &p,
                                 const std::function<void(cv::Mat &)> &paint)
 {
-  const cv::Mat bg = textured_ground({160, 120});
+  const cv::Mat bg = loco_test_images::textured_ground({160, 120});
   std::mt19937 rng(4);
   BackgroundSubtractor sub(p);
   cv::Mat mask;

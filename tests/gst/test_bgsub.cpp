@@ -1,5 +1,6 @@
 // bgsub in GstHarness: masks against known foreground, in every accepted format and stride.
 #include "loco_test_utils.hpp"
+#include "../common/test_images.hpp"
 
 #include <gst/check/gstharness.h>
 #include <gst/locomotion/locomotion.h>
@@ -255,6 +256,56 @@ TEST(BgSub, PropertiesRoundTrip)
   EXPECT_EQ(area, 42);
   EXPECT_TRUE(show);
   EXPECT_EQ(method, 1);
+  gst_object_unref(e);
+}
+
+TEST(BgSub, ShadowCorrelationTellsClothFromShadow)
+{
+  // Cloth of the ground's colour at 0.6 of its brightness hides the ground's tiles: shadow to
+  // MOG2, foreground once shadow-correlation asks a shadow to show the ground's texture.
+  for (const char *props : {"", "shadow-correlation=0"}) {
+    Harness t(std::string("bgsub ") + props);
+    const cv::Size size(160, 120);
+    gst_harness_set_src_caps_str(t.h, caps_string("BGR", size.width, size.height).c_str());
+    GstVideoInfo info;
+    gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, size.width, size.height);
+    const cv::Mat bg = loco_test_images::textured_ground(size);
+    GstBuffer *out = nullptr;
+    cv::Rect cloth;
+    for (int i = 0; i < 60; ++i) {
+      cv::Mat frame = bg.clone();
+      if (i >= 40) {
+        cloth = cv::Rect(20 + 4 * (i - 40), 30, 40, 40);
+        frame(cloth).setTo(cv::Scalar(0.6 * 130 * 0.95, 0.6 * 130, 0.6 * 130 * 1.05));
+      }
+      if (out)
+        gst_buffer_unref(out);
+      out = gst_harness_push_and_pull(t.h, buffer_from_bgr(frame, info, i));
+      ASSERT_NE(out, nullptr);
+    }
+    GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta(out);
+    ASSERT_NE(meta, nullptr);
+    const double fg =
+        cv::countNonZero(mask_at_frame_size(meta)(cloth) == GST_LOCO_MASK_FOREGROUND) /
+        double(cloth.area());
+    if (*props == '\0') {
+      EXPECT_GT(fg, 0.7) << "default properties";
+    } else {
+      EXPECT_LT(fg, 0.1) << props;
+    }
+    gst_buffer_unref(out);
+  }
+
+  GstElement *e = gst_element_factory_make("bgsub", nullptr);
+  ASSERT_NE(e, nullptr);
+  g_object_set(e, "shadow-correlation", 0.55, "shadow-window", 8, "shadow-texture", 3.0, nullptr);
+  gdouble corr, texture;
+  gint window;
+  g_object_get(e, "shadow-correlation", &corr, "shadow-window", &window, "shadow-texture", &texture,
+               nullptr);
+  EXPECT_DOUBLE_EQ(corr, 0.55);
+  EXPECT_EQ(window, 9) << "an even window is rounded up to the next odd side";
+  EXPECT_DOUBLE_EQ(texture, 3.0);
   gst_object_unref(e);
 }
 
