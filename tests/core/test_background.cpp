@@ -105,10 +105,11 @@ namespace
 
 // Foreground fraction of a 40 × 40 region moving over the textured ground, darkened by paint.
 double moving_region_foreground(const BackgroundParams &p,
-                                const std::function<void(cv::Mat &)> &paint)
+                                const std::function<void(cv::Mat &)> &paint,
+                                const cv::Mat &bg = loco_test_images::textured_ground({160, 120}),
+                                unsigned seed = 4)
 {
-  const cv::Mat bg = loco_test_images::textured_ground({160, 120});
-  std::mt19937 rng(4);
+  std::mt19937 rng(seed);
   BackgroundSubtractor sub(p);
   cv::Mat mask;
   std::vector<Blob> blobs;
@@ -303,27 +304,12 @@ TEST(BackgroundSubtractor, ShadowThresholdSeparatesDarkClothesFromShadow)
 {
   // A moving region at 0.6 of the background's brightness: shadow for OpenCV's tau = 0.5, but
   // foreground once shadows may only be down to 0.7 (dark clothes on a light ground).
-  const cv::Size size(160, 120);
-  const cv::Mat bg = make_background(size);
+  const cv::Mat bg = make_background({160, 120});
   for (double tau : {0.5, 0.7}) {
     BackgroundParams p;
     p.shadow_threshold = tau;
-    BackgroundSubtractor sub(p);
-    std::mt19937 rng(5);
-    cv::Mat mask;
-    std::vector<Blob> blobs;
-    cv::Rect dark;
-    for (int i = 0; i < 60; ++i) {
-      cv::Mat frame = bg.clone();
-      if (i >= 40) {
-        dark = cv::Rect(20 + 4 * (i - 40), 30, 40, 40);
-        cv::Mat roi = frame(dark);
-        roi.convertTo(roi, -1, 0.6, 0);
-      }
-      add_noise(frame, rng);
-      sub.apply(frame, mask, blobs);
-    }
-    const double fg = cv::countNonZero(mask(dark) == kMaskForeground) / double(dark.area());
+    const double fg = moving_region_foreground(
+        p, [](cv::Mat &roi) { roi.convertTo(roi, -1, 0.6, 0); }, bg, 5);
     if (tau < 0.6) {
       EXPECT_LT(fg, 0.05);
     } else {

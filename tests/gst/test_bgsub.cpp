@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <functional>
 #include <string>
 
 using namespace loco_test;
@@ -41,6 +42,45 @@ GstBuffer *run_square_scene(GstHarness *h, cv::Size size, int frames, cv::Rect &
       return nullptr;
   }
   return out;
+}
+
+// Foreground fraction of a 40 × 40 region moving over bg (frames 40-59 of 60, painted by paint)
+// in the last mask of `launch`, and that mask's blob count.
+struct RegionResult {
+  double foreground = -1;
+  guint blobs = 0;
+};
+
+RegionResult moving_region(const std::string &launch, const cv::Mat &bg,
+                           const std::function<void(cv::Mat &)> &paint, bool noise)
+{
+  Harness t(launch);
+  gst_harness_set_src_caps_str(t.h, caps_string("BGR", bg.cols, bg.rows).c_str());
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, bg.cols, bg.rows);
+  GstBuffer *out = nullptr;
+  cv::Rect region;
+  for (int i = 0; i < 60; ++i) {
+    cv::Mat frame = noise ? frame_with_square(bg, {}, 500u + unsigned(i)) : bg.clone();
+    if (i >= 40) {
+      region = cv::Rect(20 + 4 * (i - 40), 30, 40, 40);
+      cv::Mat roi = frame(region);
+      paint(roi);
+    }
+    if (out)
+      gst_buffer_unref(out);
+    out = gst_harness_push_and_pull(t.h, buffer_from_bgr(frame, info, i));
+    if (!out)
+      return {};
+  }
+  RegionResult r;
+  if (GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta(out)) {
+    r.foreground = cv::countNonZero(mask_at_frame_size(meta)(region) == GST_LOCO_MASK_FOREGROUND) /
+                   double(region.area());
+    r.blobs = meta->n_blobs;
+  }
+  gst_buffer_unref(out);
+  return r;
 }
 
 } // namespace
@@ -101,39 +141,17 @@ TEST(BgSub, FramePassesUnchanged)
 TEST(BgSub, ShadowIsNotForeground)
 {
   for (bool detect : {true, false}) {
-    Harness t(std::string("bgsub detect-shadows=") + (detect ? "true" : "false"));
-    const cv::Size size(160, 120);
-    gst_harness_set_src_caps_str(t.h, caps_string("BGR", size.width, size.height).c_str());
-    GstVideoInfo info;
-    gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, size.width, size.height);
-    const cv::Mat bg = make_background(size);
-    GstBuffer *out = nullptr;
-    cv::Rect shadow;
-    for (int i = 0; i < 60; ++i) {
-      cv::Mat frame = frame_with_square(bg, {}, 500u + unsigned(i));
-      if (i >= 40) {
-        // A moving cast shadow: the background darkened by one factor on every channel.
-        shadow = cv::Rect(20 + 4 * (i - 40), 30, 40, 40);
-        cv::Mat roi = frame(shadow);
-        roi.convertTo(roi, -1, 0.65, 0);
-      }
-      if (out)
-        gst_buffer_unref(out);
-      out = gst_harness_push_and_pull(t.h, buffer_from_bgr(frame, info, i));
-      ASSERT_NE(out, nullptr);
-    }
-    GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta(out);
-    ASSERT_NE(meta, nullptr);
-    const cv::Mat mask = mask_at_frame_size(meta);
-    const double fg =
-        cv::countNonZero(mask(shadow) == GST_LOCO_MASK_FOREGROUND) / double(shadow.area());
+    // A moving cast shadow: the background darkened by one factor on every channel.
+    const RegionResult r = moving_region(
+        std::string("bgsub detect-shadows=") + (detect ? "true" : "false"),
+        make_background({160, 120}), [](cv::Mat &roi) { roi.convertTo(roi, -1, 0.65, 0); }, true);
+    ASSERT_GE(r.foreground, 0) << "no output or no mask meta";
     if (detect) {
-      EXPECT_LT(fg, 0.05);
-      EXPECT_EQ(meta->n_blobs, 0u);
+      EXPECT_LT(r.foreground, 0.05);
+      EXPECT_EQ(r.blobs, 0u);
     } else {
-      EXPECT_GT(fg, 0.8);
+      EXPECT_GT(r.foreground, 0.8);
     }
-    gst_buffer_unref(out);
   }
 }
 
@@ -263,38 +281,16 @@ TEST(BgSub, ShadowCorrelationTellsClothFromShadow)
 {
   // Cloth of the ground's colour at 0.6 of its brightness hides the ground's tiles: shadow to
   // MOG2, foreground once shadow-correlation asks a shadow to show the ground's texture.
-  for (const char *props : {"", "shadow-correlation=0"}) {
-    Harness t(std::string("bgsub ") + props);
-    const cv::Size size(160, 120);
-    gst_harness_set_src_caps_str(t.h, caps_string("BGR", size.width, size.height).c_str());
-    GstVideoInfo info;
-    gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, size.width, size.height);
-    const cv::Mat bg = loco_test_images::textured_ground(size);
-    GstBuffer *out = nullptr;
-    cv::Rect cloth;
-    for (int i = 0; i < 60; ++i) {
-      cv::Mat frame = bg.clone();
-      if (i >= 40) {
-        cloth = cv::Rect(20 + 4 * (i - 40), 30, 40, 40);
-        frame(cloth).setTo(cv::Scalar(0.6 * 130 * 0.95, 0.6 * 130, 0.6 * 130 * 1.05));
-      }
-      if (out)
-        gst_buffer_unref(out);
-      out = gst_harness_push_and_pull(t.h, buffer_from_bgr(frame, info, i));
-      ASSERT_NE(out, nullptr);
-    }
-    GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta(out);
-    ASSERT_NE(meta, nullptr);
-    const double fg =
-        cv::countNonZero(mask_at_frame_size(meta)(cloth) == GST_LOCO_MASK_FOREGROUND) /
-        double(cloth.area());
-    if (*props == '\0') {
-      EXPECT_GT(fg, 0.7) << "default properties";
-    } else {
-      EXPECT_LT(fg, 0.1) << props;
-    }
-    gst_buffer_unref(out);
-  }
+  auto cloth = [](cv::Mat &roi) {
+    roi.setTo(cv::Scalar(0.6 * 130 * 0.95, 0.6 * 130, 0.6 * 130 * 1.05));
+  };
+  const cv::Mat ground = loco_test_images::textured_ground({160, 120});
+  const RegionResult with_test = moving_region("bgsub", ground, cloth, false);
+  const RegionResult without = moving_region("bgsub shadow-correlation=0", ground, cloth, false);
+  ASSERT_GE(with_test.foreground, 0) << "no output or no mask meta";
+  ASSERT_GE(without.foreground, 0) << "no output or no mask meta";
+  EXPECT_GT(with_test.foreground, 0.7) << "default properties";
+  EXPECT_LT(without.foreground, 0.1) << "shadow-correlation=0";
 
   GstElement *e = gst_element_factory_make("bgsub", nullptr);
   ASSERT_NE(e, nullptr);
