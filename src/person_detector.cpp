@@ -183,22 +183,18 @@ void PersonDetector::detect(const cv::Mat &mask, double mask_scale, const std::v
   for (const Blob &b : blobs) {
     const cv::Rect r = b.box & whole;
     if (!r.empty())
-      fragments_.push_back(r);
+      fragments_.push_back({r});
   }
 
   PersonHypothesis h;
-  alone_ok_.resize(fragments_.size());
-  guided_.assign(fragments_.size(), 0);
-  for (size_t i = 0; i < fragments_.size(); ++i) {
-    const cv::Rect &r = fragments_[i];
-    alone_ok_[i] = measure(camera, r, top_centre_x(r), h) && height_ok(h.height_m);
-  }
+  for (Fragment &f : fragments_)
+    f.alone_ok = measure(camera, f.box, top_centre_x(f.box), h) && height_ok(h.height_m);
   if (!expected.empty())
     merge_expected(camera, expected);
   merge_pairs(camera);
 
-  for (size_t i = 0; i < fragments_.size(); ++i) {
-    const cv::Rect &r = fragments_[i];
+  for (const Fragment &f : fragments_) {
+    const cv::Rect &r = f.box;
     // A blob cut by the side of the image has an unknown width (a car half in view looks like
     // a person): people are detected once wholly in view.
     if (r.x == 0 || r.x + r.width == frame.width)
@@ -207,8 +203,7 @@ void PersonDetector::detect(const cv::Mat &mask, double mask_scale, const std::v
       continue;
     const size_t before = people.size();
     // Wide enough for two people: look for several heads first.
-    const bool whole_ok =
-        plausible(h, guided_[i] ? params_.guided_fill_ratio * params_.min_fill : params_.min_fill);
+    const bool whole_ok = plausible(h, fill_needed(f.guided));
     if (h.width_m > 2 * params_.min_separation_m)
       split(camera, r, people);
     // A plausible whole is one person unless it shows several heads; an implausible one (a
@@ -223,52 +218,36 @@ void PersonDetector::detect(const cv::Mat &mask, double mask_scale, const std::v
 
 void PersonDetector::merge_expected(const Camera &camera, const std::vector<cv::Rect> &expected)
 {
-  // Each fragment's owner: the one expected box that holds enough of it (-1: none, or several,
+  // Each fragment's owner: the one expected box that holds enough of it (-1: none; -2: several,
   // as where two tracked people cross).
-  owner_.assign(fragments_.size(), -1);
-  for (size_t i = 0; i < fragments_.size(); ++i) {
-    const cv::Rect &f = fragments_[i];
+  for (Fragment &f : fragments_) {
+    f.owner = -1;
     for (size_t k = 0; k < expected.size(); ++k) {
       const cv::Rect &e = expected[k];
       const int mx = static_cast<int>(std::lround(params_.expected_margin * e.width));
       const int my = static_cast<int>(std::lround(params_.expected_margin * e.height));
       const cv::Rect grown(e.x - mx, e.y - my, e.width + 2 * mx, e.height + 2 * my);
-      if ((f & grown).area() < params_.expected_inside * f.area())
-        continue;
-      owner_[i] = owner_[i] == -1 ? static_cast<int>(k) : -2;
+      if ((f.box & grown).area() >= params_.expected_inside * f.box.area())
+        f.owner = f.owner == -1 ? static_cast<int>(k) : -2;
     }
   }
   PersonHypothesis h;
-  for (size_t k = 0; k < expected.size(); ++k) {
+  for (int k = 0; k < static_cast<int>(expected.size()); ++k) {
     // The union of the expected person's fragments, unless two of them are people alone.
     cv::Rect u;
     int pieces = 0, whole = 0;
-    for (size_t i = 0; i < fragments_.size(); ++i)
-      if (owner_[i] == static_cast<int>(k)) {
-        u = pieces++ == 0 ? fragments_[i] : (u | fragments_[i]);
-        whole += alone_ok_[i];
+    for (const Fragment &f : fragments_)
+      if (f.owner == k) {
+        u = pieces++ == 0 ? f.box : (u | f.box);
+        whole += f.alone_ok;
       }
     if (pieces < 2 || whole > 1 || !measure(camera, u, top_centre_x(u), h) ||
-        !plausible(h, params_.guided_fill_ratio * params_.min_fill))
+        !plausible(h, fill_needed(true)))
       continue;
-    size_t kept = 0;
-    for (size_t i = 0; i < fragments_.size(); ++i) {
-      if (owner_[i] == static_cast<int>(k))
-        continue;
-      fragments_[kept] = fragments_[i];
-      alone_ok_[kept] = alone_ok_[i];
-      guided_[kept] = guided_[i];
-      owner_[kept] = owner_[i];
-      ++kept;
-    }
-    fragments_.resize(kept);
-    alone_ok_.resize(kept);
-    guided_.resize(kept);
-    owner_.resize(kept);
-    fragments_.push_back(u);
-    alone_ok_.push_back(1);
-    guided_.push_back(1);
-    owner_.push_back(-3); // merged: no longer anyone's piece
+    fragments_.erase(std::remove_if(fragments_.begin(), fragments_.end(),
+                                    [k](const Fragment &f) { return f.owner == k; }),
+                     fragments_.end());
+    fragments_.push_back({u, true, true, -3}); // merged: no longer anyone's piece
   }
 }
 
@@ -281,21 +260,17 @@ void PersonDetector::merge_pairs(const Camera &camera)
     merged = false;
     for (size_t i = 0; i < fragments_.size() && !merged; ++i)
       for (size_t j = i + 1; j < fragments_.size() && !merged; ++j) {
-        if (alone_ok_[i] || alone_ok_[j])
+        if (fragments_[i].alone_ok || fragments_[j].alone_ok)
           continue;
-        const cv::Rect &a = fragments_[i], &b = fragments_[j];
+        const cv::Rect &a = fragments_[i].box, &b = fragments_[j].box;
         const int overlap = std::min(a.x + a.width, b.x + b.width) - std::max(a.x, b.x);
         if (overlap < 0.5 * std::min(a.width, b.width))
           continue;
         const cv::Rect u = a | b;
         if (!measure(camera, u, top_centre_x(u), h) || !plausible(h, params_.min_fill))
           continue;
-        fragments_[i] = u;
-        alone_ok_[i] = 1;
-        guided_[i] = 0;
+        fragments_[i] = {u, true, false, -3};
         fragments_.erase(fragments_.begin() + static_cast<long>(j));
-        alone_ok_.erase(alone_ok_.begin() + static_cast<long>(j));
-        guided_.erase(guided_.begin() + static_cast<long>(j));
         merged = true;
       }
   }

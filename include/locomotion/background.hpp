@@ -116,7 +116,7 @@ private:
   std::vector<cv::Rect> held_;
   cv::Mat background_, composite_, held_raw_;
   // Scratch of the shadow texture test, one tile (grown by the window) at a time: gray frame and
-  // background, their products and box-filtered means.
+  // background, their product, and the integral images of the window sums.
   std::vector<char> shadow_tiles_;
   cv::Mat tile_gray_[2], tile_product_, tile_sum_[2], tile_sqsum_[2], tile_cross_;
   // frames_ when background_ was last taken from the model (-1: never for this model).

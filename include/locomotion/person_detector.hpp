@@ -105,10 +105,19 @@ private:
   // Per-frame view of the input and reused scratch buffers.
   cv::Mat mask_;
   double scale_ = 1;
-  std::vector<cv::Rect> fragments_;
-  std::vector<char> alone_ok_;
-  std::vector<char> guided_; // merged from an expected box: the lower fill applies
-  std::vector<int> owner_;
+  // A blob, or a union of blobs, on its way to becoming a person.
+  struct Fragment {
+    cv::Rect box;
+    bool alone_ok = false; // a person's height by itself
+    bool guided = false;   // merged inside an expected box: the lower fill applies
+    int owner = -1;        // the one expected box that holds it, or < 0
+  };
+  // Foreground fraction a fragment's person must reach.
+  double fill_needed(bool guided) const
+  {
+    return guided ? params_.guided_fill_ratio * params_.min_fill : params_.min_fill;
+  }
+  std::vector<Fragment> fragments_;
   std::vector<int> top_, bottom_, heads_;
 };
 
