@@ -534,9 +534,12 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
       throw std::runtime_error ("cannot map the foreground mask");
     const cv::Mat mask (
         mask_meta->mask_height, mask_meta->mask_width, CV_8UC1, map.data, mask_meta->mask_stride);
-    const double mask_scale = (double)mask_meta->mask_width / mask_meta->frame_width;
+    /* The meta's scale is mask pixels per frame pixel (0.5 at bgsub scale=0.5); the tracker
+     * takes how many frame pixels one mask pixel spans. */
+    gdouble mask_per_frame = 1.0;
+    gst_loco_mask_meta_get_scale (mask_meta, &mask_per_frame, NULL);
     try {
-      p->tracker->update (mask, mask_scale, p->blobs, t);
+      p->tracker->update (mask, 1.0 / mask_per_frame, p->blobs, t);
     } catch (...) {
       gst_buffer_unmap (mask_meta->mask, &map);
       throw;

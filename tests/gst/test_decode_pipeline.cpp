@@ -292,3 +292,60 @@ TEST(DecodePipeline, OverlayDrawsTheSkeletonOnThePerson)
   EXPECT_GE(double(marked) / checked, 0.9);
   EXPECT_LT(double(stray) / double(pixels), 0.002);
 }
+
+// bgsub scale=0.5 and 0.25 through the whole chain (gst-launch-1.0): the modes decoded are close
+// to those at full size (issue 17: humantrack stopped the pipeline on the first frame). Rendered
+// at 640x480, so that at scale 0.25 the person is still some 8 px wide in the mask.
+TEST(DecodePipeline, BgsubScaleDecodesAsAtFullSize)
+{
+  REQUIRE_MOCAP();
+  const fs::path dir = fs::path(env("LOCOMOTION_BUILD_DIR")) / "tests" / "decode-bgsub-scale";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  locomotion::Scene scene =
+      locomotion::load_scene(env("LOCOMOTION_SOURCE_DIR") + "/tests/scenes/walk_stand_run.json");
+  scene.camera = scene.camera.resized({640, 480});
+  locomotion::render_scene(scene, dir.string());
+  const std::vector<locomotion::TruthFrame> truth =
+      locomotion::read_truth((dir / "truth.jsonl").string());
+  locomotion::DecodeScoreParams p;
+  p.fps = scene.fps;
+
+  std::vector<locomotion::DecodeScores> scores;
+  for (const char *scale : {"1", "0.5", "0.25"}) {
+    const std::string json = (dir / (std::string("scale-") + scale + ".jsonl")).string();
+    const SpawnResult r = spawn({"gst-launch-1.0",
+                                 "filesrc",
+                                 "location=" + (dir / "video.avi").string(),
+                                 "!",
+                                 "decodebin",
+                                 "!",
+                                 "videoconvert",
+                                 "!",
+                                 "bgsub",
+                                 std::string("scale=") + scale,
+                                 "!",
+                                 "humantrack",
+                                 "camera=" + (dir / "camera.yml").string(),
+                                 "!",
+                                 "motionflow",
+                                 "!",
+                                 "locomotiondecode",
+                                 "json-location=" + json,
+                                 "!",
+                                 "fakesink"});
+    ASSERT_EQ(r.status, 0) << "scale " << scale << ": " << r.out << r.err;
+    const std::vector<locomotion::TruthFrame> decoded = locomotion::read_truth(json);
+    ASSERT_EQ(decoded.size(), truth.size()) << "scale " << scale << ": a line for every frame";
+    scores.push_back(locomotion::score_decoding(truth, decoded, p));
+    std::printf("scale %s: %d frames scored, mode accuracy %.3f, phase within +-1 %.3f\n", scale,
+                scores.back().scored, scores.back().mode_accuracy, scores.back().phase.within1);
+  }
+  for (size_t i = 1; i < scores.size(); ++i) {
+    SCOPED_TRACE("scale " + std::to_string(i == 1 ? 0.5 : 0.25));
+    EXPECT_GE(scores[i].scored, scores[0].scored * 8 / 10) << "decoded about as often";
+    EXPECT_GE(scores[i].mode_accuracy, scores[0].mode_accuracy - 0.1);
+    for (int m = 0; m < 3; ++m)
+      EXPECT_GT(scores[i].confusion[size_t(m)][size_t(m)], 0) << "mode " << m << " recognised";
+  }
+}

@@ -10,6 +10,7 @@
 
 #include <cmath>
 #include <cstdlib>
+#include <functional>
 #include <string>
 
 using namespace loco_test;
@@ -26,9 +27,10 @@ std::string default_camera()
 }
 
 // A frame whose mask holds one upright person, 1.75 m tall and 0.5 m wide, standing at ground
-// (gx, gy) as the camera sees them; pts = index × pts_step.
+// (gx, gy) as the camera sees them; pts = index × pts_step. The mask has mask_scale of the
+// frame's size (as bgsub's scale makes it); the blob is in frame pixels.
 GstBuffer *person_frame(const locomotion::Camera &cam, double gx, double gy, int index,
-                        GstClockTime pts_step, bool with_mask = true)
+                        GstClockTime pts_step, bool with_mask = true, double mask_scale = 1.0)
 {
   GstBuffer *buf = gst_buffer_new_allocate(nullptr, kW * kH * 4, nullptr);
   GST_BUFFER_PTS(buf) = index * pts_step;
@@ -39,19 +41,22 @@ GstBuffer *person_frame(const locomotion::Camera &cam, double gx, double gy, int
   const cv::Point2d left = cam.project({gx - 0.25, gy, 0}), right = cam.project({gx + 0.25, gy, 0});
   const cv::Rect box(cv::Point(int(std::lround(left.x)), int(std::lround(head.y))),
                      cv::Point(int(std::lround(right.x)), int(std::lround(foot.y))));
-  GstBuffer *mask = gst_buffer_new_allocate(nullptr, kW * kH, nullptr);
+  const int mw = int(std::lround(kW * mask_scale)), mh = int(std::lround(kH * mask_scale));
+  GstBuffer *mask = gst_buffer_new_allocate(nullptr, gsize(mw) * mh, nullptr);
   GstMapInfo map;
   gst_buffer_map(mask, &map, GST_MAP_WRITE);
-  cv::Mat m(kH, kW, CV_8UC1, map.data);
+  cv::Mat m(mh, mw, CV_8UC1, map.data);
   m.setTo(0);
   // An ellipse-ish silhouette: full box minus the corners, as a person's mask is.
+  const float sx = float(mw) / kW, sy = float(mh) / kH;
   cv::ellipse(m,
-              cv::RotatedRect(cv::Point2f(box.x + box.width / 2.0f, box.y + box.height / 2.0f),
-                              cv::Size2f(box.width, box.height), 0),
+              cv::RotatedRect(
+                  cv::Point2f((box.x + box.width / 2.0f) * sx, (box.y + box.height / 2.0f) * sy),
+                  cv::Size2f(box.width * sx, box.height * sy), 0),
               cv::Scalar(255), cv::FILLED);
-  const int area = cv::countNonZero(m);
+  const int area = int(std::lround(cv::countNonZero(m) / (sx * sy)));
   gst_buffer_unmap(mask, &map);
-  GstLocoMaskMeta *mm = gst_buffer_add_loco_mask_meta(buf, mask, kW, kH, kW, kW, kH);
+  GstLocoMaskMeta *mm = gst_buffer_add_loco_mask_meta(buf, mask, mw, mh, mw, kW, kH);
   GstLocoBlob blob = {box.x,
                       box.y,
                       box.width,
@@ -92,15 +97,18 @@ struct PipelineRun {
 };
 
 // Walks one person along +X at `speed` m/s as captured at capture_fps, with buffers stamped at
-// 10 fps; returns the last track meta's track (asserting there is exactly one confirmed).
-GstLocoTrack walk(PipelineRun &run, double speed, double capture_fps, int frames)
+// 10 fps, their masks at mask_scale(i) of the frame size; returns the last track meta's track
+// (asserting there is exactly one confirmed).
+GstLocoTrack walk(
+    PipelineRun &run, double speed, double capture_fps, int frames,
+    const std::function<double(int)> &mask_scale = [](int) { return 1.0; })
 {
   const locomotion::Camera cam = locomotion::Camera::load(default_camera());
   GstLocoTrack last{};
   for (int i = 0; i < frames; ++i) {
     const double x = -1.5 + speed * i / capture_fps;
-    GstBuffer *out =
-        gst_harness_push_and_pull(run.h, person_frame(cam, x, 9.0, i, GST_SECOND / 10));
+    GstBuffer *out = gst_harness_push_and_pull(
+        run.h, person_frame(cam, x, 9.0, i, GST_SECOND / 10, true, mask_scale(i)));
     EXPECT_NE(out, nullptr);
     if (!out)
       return last;
@@ -111,6 +119,22 @@ GstLocoTrack walk(PipelineRun &run, double speed, double capture_fps, int frames
     gst_buffer_unref(out);
   }
   return last;
+}
+
+// The bus's first error message text and details ("" when none).
+std::string first_error(GstBus *bus)
+{
+  GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR);
+  if (!m)
+    return "";
+  GError *err = nullptr;
+  gchar *dbg = nullptr;
+  gst_message_parse_error(m, &err, &dbg);
+  std::string text = std::string(err->message) + " | " + (dbg ? dbg : "");
+  g_error_free(err);
+  g_free(dbg);
+  gst_message_unref(m);
+  return text;
 }
 
 } // namespace
@@ -129,6 +153,39 @@ TEST(HumanTrack, WalkingPersonGetsOneConfirmedTrack)
   EXPECT_GT(t.h, 50);
   EXPECT_GT(t.foot_y, t.head_y);
   EXPECT_EQ(run.count_messages("track-started"), 1);
+}
+
+// bgsub scale=0.5 or 0.25 makes masks of half or a quarter of the frame's size: the person is
+// tracked as from a full-size mask (issue 17: it was "mask ... does not cover the camera's
+// image" on the first frame).
+TEST(HumanTrack, CoarseMasksAreTrackedAsFullSizeOnes)
+{
+  for (double scale : {0.5, 0.25}) {
+    SCOPED_TRACE("mask scale " + std::to_string(scale));
+    PipelineRun run("humantrack camera=" + default_camera());
+    const GstLocoTrack t = walk(run, 1.3, 10, 40, [scale](int) { return scale; });
+    EXPECT_EQ(t.status, GST_LOCO_TRACK_CONFIRMED);
+    EXPECT_NEAR(t.speed, 1.3, 0.15);
+    EXPECT_NEAR(t.height, 1.75, 0.15);
+    EXPECT_NEAR(t.ground_y, 9.0, 0.3);
+    EXPECT_NEAR(t.ground_x, -1.5 + 1.3 * 39 / 10.0, 0.3);
+    EXPECT_EQ(run.count_messages("track-started"), 1);
+    EXPECT_EQ(first_error(run.bus), "");
+  }
+}
+
+// bgsub's scale changed in PLAYING: the masks change size mid-stream and the same track goes on.
+TEST(HumanTrack, MaskScaleChangingMidStreamKeepsTheTrack)
+{
+  PipelineRun run("humantrack camera=" + default_camera());
+  const GstLocoTrack t = walk(run, 1.3, 10, 40, [](int i) {
+    return i < 15 ? 1.0 : i < 30 ? 0.5 : 0.33;
+  });
+  EXPECT_EQ(t.status, GST_LOCO_TRACK_CONFIRMED);
+  EXPECT_NEAR(t.speed, 1.3, 0.15);
+  EXPECT_NEAR(t.ground_x, -1.5 + 1.3 * 39 / 10.0, 0.3);
+  EXPECT_EQ(run.count_messages("track-started"), 1) << "one track throughout";
+  EXPECT_EQ(first_error(run.bus), "");
 }
 
 TEST(HumanTrack, StatedFrameRateOverridesTheTimestamps)

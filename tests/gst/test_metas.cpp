@@ -120,6 +120,11 @@ void expect_metas(GstBuffer *buf, double sx, double sy, GstBuffer *mask = nullpt
   EXPECT_EQ(gst_loco_mask_meta_value_at(mm, map.data, int(5 * sx), int(40 * sy)), 0);
   EXPECT_EQ(gst_loco_mask_meta_value_at(mm, map.data, -1, 0), 0);
   gst_buffer_unmap(mm->mask, &map);
+  // The scale is mask pixels per frame pixel: 80 / 160 = 0.5 before scaling, 0.5 / sx after.
+  gdouble scale_x = 0, scale_y = 0;
+  EXPECT_TRUE(gst_loco_mask_meta_get_scale(mm, &scale_x, &scale_y));
+  EXPECT_NEAR(scale_x, 80.0 / guint(kW * sx + 0.5), 1e-9);
+  EXPECT_NEAR(scale_y, 60.0 / guint(kH * sy + 0.5), 1e-9);
 
   GstLocoTrackMeta *tm = gst_buffer_get_loco_track_meta(buf);
   ASSERT_NE(tm, nullptr);

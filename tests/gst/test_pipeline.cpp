@@ -29,7 +29,7 @@ std::string env(const char *name)
 // Renders a scene of the source tree into the build tree; nothing when ../shared's motion
 // capture is not there to drive it.
 std::optional<locomotion::Scene> render(const std::string &scene_file, const std::string &name,
-                                        fs::path &dir)
+                                        fs::path &dir, cv::Size size = {})
 {
   const std::string shared = env("LOCOMOTION_SHARED_DIR");
   if (shared.empty() || !fs::exists(shared + "/mocap/cmu"))
@@ -38,6 +38,8 @@ std::optional<locomotion::Scene> render(const std::string &scene_file, const std
   dir = (build.empty() ? fs::temp_directory_path() : fs::path(build)) / "tests" / name;
   fs::create_directories(dir);
   locomotion::Scene scene = locomotion::load_scene(env("LOCOMOTION_SOURCE_DIR") + "/" + scene_file);
+  if (!size.empty())
+    scene.camera = scene.camera.resized(size); // the same view, more pixels
   locomotion::render_scene(scene, dir.string());
   return scene;
 }
@@ -48,13 +50,14 @@ struct Scored {
   std::vector<loco_test::ChainFrame> seen;
 };
 
-Scored run_and_score(const fs::path &dir, double skip_s, double fps)
+Scored run_and_score(const fs::path &dir, double skip_s, double fps,
+                     const std::string &bgsub_extra = "")
 {
   Scored r;
   r.truth = locomotion::read_truth((dir / "truth.jsonl").string());
   std::string error;
   r.seen = loco_test::run_tracking_chain((dir / "video.avi").string(),
-                                         (dir / "camera.yml").string(), "", error);
+                                         (dir / "camera.yml").string(), "", error, bgsub_extra);
   EXPECT_EQ(error, "");
   EXPECT_EQ(r.seen.size(), r.truth.size()) << "every frame comes out";
   if (r.seen.size() != r.truth.size())
@@ -134,4 +137,35 @@ TEST(Pipeline, PersonStandingAMinuteStaysTracked)
               "frames held, ground %.3f m, speed %.3f m/s\n",
               s.truths, s.mota, s.idf1, s.id_switches, held, standing, s.median_ground_error_m,
               s.median_speed_error_mps);
+}
+
+// bgsub scale=0.5 and 0.25 (a quarter and a sixteenth of the pixels) track the walk → stand → run
+// person about as well as full size (issue 17: humantrack stopped on the first frame). The scene
+// is rendered at 640x480 (the person 80 to 130 px tall): at 320x240 and scale 0.25 they would be
+// 5 px wide in the mask, too thin to measure.
+TEST(Pipeline, BgsubScaleTracksAsAtFullSize)
+{
+  fs::path dir;
+  const auto scene = render("tests/scenes/walk_stand_run.json", "scene-walk-stand-run-640", dir,
+                            cv::Size(640, 480));
+  if (!scene)
+    GTEST_SKIP() << "LOCOMOTION_SOURCE_DIR (with data/mocap) is not set: run through meson test";
+  const Scored full = run_and_score(dir, 1.0, scene->fps);
+  ASSERT_GT(full.all.truths, 100);
+  for (const char *scale : {"0.5", "0.25"}) {
+    SCOPED_TRACE(std::string("scale=") + scale);
+    const Scored r = run_and_score(dir, 1.0, scene->fps, std::string("scale=") + scale);
+    const locomotion::TrackingScores &s = r.all;
+    std::printf("scale %s: MOTA %.3f (%.3f at 1), IDF1 %.3f (%.3f), %d misses (%d), ground %.3f m "
+                "(%.3f), height %.3f m (%.3f)\n",
+                scale, s.mota, full.all.mota, s.idf1, full.all.idf1, s.misses, full.all.misses,
+                s.median_ground_error_m, full.all.median_ground_error_m, s.median_height_error_m,
+                full.all.median_height_error_m);
+    EXPECT_EQ(s.truths, full.all.truths);
+    EXPECT_GE(s.mota, full.all.mota - 0.1);
+    EXPECT_GE(s.idf1, full.all.idf1 - 0.1);
+    EXPECT_LE(s.id_switches, full.all.id_switches + 1);
+    EXPECT_LT(s.median_ground_error_m, full.all.median_ground_error_m + 0.1);
+    EXPECT_LT(s.median_height_error_m, full.all.median_height_error_m + 0.1);
+  }
 }

@@ -121,6 +121,21 @@ gst_loco_mask_meta_set_blobs (GstLocoMaskMeta *meta, const GstLocoBlob *blobs, g
   meta->n_blobs = n_blobs;
 }
 
+gboolean
+gst_loco_mask_meta_get_scale (const GstLocoMaskMeta *meta, gdouble *scale_x, gdouble *scale_y)
+{
+  gboolean ok;
+
+  g_return_val_if_fail (meta != NULL, FALSE);
+  ok = meta->frame_width > 0 && meta->frame_height > 0 && meta->mask_width > 0 &&
+       meta->mask_height > 0;
+  if (scale_x)
+    *scale_x = ok ? (gdouble)meta->mask_width / meta->frame_width : 1.0;
+  if (scale_y)
+    *scale_y = ok ? (gdouble)meta->mask_height / meta->frame_height : 1.0;
+  return ok;
+}
+
 guint8
 gst_loco_mask_meta_value_at (const GstLocoMaskMeta *meta, const guint8 *mask_data, gint x, gint y)
 {

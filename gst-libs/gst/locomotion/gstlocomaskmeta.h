@@ -42,13 +42,18 @@ typedef struct {
  * @mask_width: columns of @mask
  * @mask_height: rows of @mask
  * @mask_stride: bytes per row of @mask
- * @frame_width: width of the frame the mask covers (the mask may be coarser: scale accordingly)
+ * @frame_width: width of the frame the mask covers (the mask may be coarser: its scale is
+ *   gst_loco_mask_meta_get_scale())
  * @frame_height: height of the frame the mask covers
  * @n_blobs: number of @blobs
  * @blobs: (array length=n_blobs): foreground regions, in frame pixels
  *
  * The foreground of a frame. Survives copies (queue, tee) and video scaling (the mask is
  * shared, its coordinate space and the blobs follow the new frame size).
+ *
+ * The mask's scale is always mask pixels per frame pixel, @mask_width / @frame_width across and
+ * @mask_height / @frame_height down (bgsub's `scale`: 0.5 for a mask of half the frame's size);
+ * read it with gst_loco_mask_meta_get_scale() rather than computing it again.
  */
 typedef struct {
   GstMeta meta;
@@ -76,6 +81,14 @@ GstLocoMaskMeta *gst_buffer_add_loco_mask_meta (GstBuffer *buffer, GstBuffer *ma
 /* Replaces the blobs with a copy of blobs[0..n_blobs). */
 GST_LOCOMOTION_API
 void gst_loco_mask_meta_set_blobs (GstLocoMaskMeta *meta, const GstLocoBlob *blobs, guint n_blobs);
+
+/* The mask's scale: mask pixels per frame pixel across (*scale_x) and down (*scale_y), e.g. 0.5
+ * for a mask of half the frame's size. A frame pixel (x, y) is mask pixel
+ * (x * scale_x, y * scale_y); one mask pixel spans 1 / scale frame pixels. FALSE (and 1, 1) for
+ * a meta without a frame size. */
+GST_LOCOMOTION_API
+gboolean gst_loco_mask_meta_get_scale (
+    const GstLocoMaskMeta *meta, gdouble *scale_x, gdouble *scale_y);
 
 /* The mask value under frame pixel (x, y), read from mapped mask data; 0 outside the frame. */
 GST_LOCOMOTION_API
