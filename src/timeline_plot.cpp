@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <map>
 #include <set>
 #include <stdexcept>
@@ -22,10 +23,16 @@ constexpr int kLeft = 64, kRight = 20, kTop = 36, kBottom = 46;
 const cv::Scalar kWalkBand(250, 232, 214), kRunBand(212, 232, 252), kStandBand(214, 244, 214);
 const cv::Scalar kInk(40, 40, 40), kGrid(200, 200, 200);
 
+// Frames a panel spans, in 64 bits (frame numbers may be anywhere in int's range).
+std::int64_t frame_span(const TimelinePanel &p)
+{
+  return std::int64_t(p.last_frame) - std::int64_t(p.first_frame) + 1;
+}
+
 // Column span of a frame in a panel (fractional px).
 double column_width(const TimelinePanel &p)
 {
-  return double(p.plot.width) / double(p.last_frame - p.first_frame + 1);
+  return double(p.plot.width) / double(frame_span(p));
 }
 
 double band_height(const TimelinePanel &p)
@@ -42,14 +49,14 @@ std::string state_label(int state)
 }
 
 // A round tick step (1, 2 or 5 times a power of ten) giving about ten ticks over span frames.
-int tick_step(int span)
+std::int64_t tick_step(std::int64_t span)
 {
-  const double raw = std::max(1.0, span / 10.0);
+  const double raw = std::max(1.0, double(span) / 10.0);
   const double power = std::pow(10.0, std::floor(std::log10(raw)));
   for (double m : {1.0, 2.0, 5.0, 10.0})
     if (m * power >= raw)
-      return std::max(1, int(std::lround(m * power)));
-  return int(std::lround(10 * power));
+      return std::max<std::int64_t>(1, std::llround(m * power));
+  return std::llround(10 * power);
 }
 
 void put_text(cv::Mat &img, const std::string &text, cv::Point at, double scale,
@@ -83,9 +90,11 @@ void draw_frame(cv::Mat &img, const TimelinePanel &p)
     if (s == kStandState || phase_of(s) % every == 0)
       put_text(img, state_label(s), cv::Point(p.plot.x - 34, p.y_of(s)), scale, kInk, false, true);
   // Frame ticks and light grid lines.
-  const int step = tick_step(p.last_frame - p.first_frame + 1);
-  for (int f = (p.first_frame + step - 1) / step * step; f <= p.last_frame; f += step) {
-    const int x = p.x_of(f);
+  const std::int64_t step = tick_step(frame_span(p));
+  const std::int64_t first = p.first_frame, last = p.last_frame;
+  const std::int64_t from = (first >= 0 ? (first + step - 1) / step : -(-first / step)) * step;
+  for (std::int64_t f = from; f <= last; f += step) {
+    const int x = p.x_of(int(f));
     cv::line(img, cv::Point(x, p.plot.y), cv::Point(x, p.plot.br().y - 1), kGrid, 1);
     cv::line(img, cv::Point(x, p.plot.br().y), cv::Point(x, p.plot.br().y + 5), kInk, 1);
     put_text(img, std::to_string(f), cv::Point(x, p.plot.br().y + 20), 0.42, kInk, true);
@@ -121,13 +130,17 @@ void draw_steps(cv::Mat &img, const TimelinePanel &p, const std::map<int, int> &
                 const cv::Scalar &colour, int thickness)
 {
   const double w = column_width(p);
-  auto left = [&](int f) { return p.plot.x + int(std::lround((f - p.first_frame) * w)); };
+  // In 64 bits: the frame after INT_MAX has a left edge too.
+  auto left = [&](std::int64_t f) {
+    return p.plot.x + int(std::lround(double(f - p.first_frame) * w));
+  };
   for (auto it = states.begin(); it != states.end(); ++it) {
-    const int f = it->first, y = p.y_of(it->second);
+    const std::int64_t f = it->first;
+    const int y = p.y_of(it->second);
     const int x0 = left(f), x1 = std::max(x0, left(f + 1) - 1);
     cv::line(img, cv::Point(x0, y), cv::Point(x1, y), colour, thickness, cv::LINE_8);
     const auto next = std::next(it);
-    if (next != states.end() && next->first == f + 1)
+    if (next != states.end() && std::int64_t(next->first) == f + 1)
       cv::line(img, cv::Point(x1, y), cv::Point(left(f + 1), p.y_of(next->second)), colour,
                thickness, cv::LINE_8);
   }
@@ -137,7 +150,8 @@ void draw_steps(cv::Mat &img, const TimelinePanel &p, const std::map<int, int> &
 
 int TimelinePanel::x_of(int frame) const
 {
-  return plot.x + int(std::floor((frame - first_frame + 0.5) * column_width(*this)));
+  return plot.x +
+         int(std::floor((double(std::int64_t(frame) - first_frame) + 0.5) * column_width(*this)));
 }
 
 int TimelinePanel::y_of(int state) const
@@ -174,6 +188,11 @@ TimelinePlot plot_timeline(const std::vector<TruthFrame> &decoded,
     throw std::invalid_argument("plot_timeline: the image must be at least " +
                                 std::to_string(kLeft + kRight + 100) + " px wide and " +
                                 std::to_string(min_panel) + " px per panel");
+  if (o.width > kTimelineMaxSide || o.panel_height > kTimelineMaxSide)
+    throw std::invalid_argument("plot_timeline: " + std::to_string(o.width) + " px wide and " +
+                                std::to_string(o.panel_height) +
+                                " px per panel is too large; each may be at most " +
+                                std::to_string(kTimelineMaxSide) + " px");
 
   // Per decoded track: its state per frame, and the matched truth's.
   std::map<int, std::map<int, int>> decoded_states, truth_states;
@@ -217,8 +236,18 @@ TimelinePlot plot_timeline(const std::vector<TruthFrame> &decoded,
     std::sort(ids.begin(), ids.end());
   }
 
+  // The whole image, checked in 64 bits before anything is allocated.
+  const std::int64_t rows = std::int64_t(o.panel_height) * std::int64_t(ids.size());
+  if (rows > kTimelineMaxSide || rows * o.width > kTimelineMaxPixels)
+    throw std::invalid_argument(
+        "plot_timeline: " + std::to_string(ids.size()) + " panels of " +
+        std::to_string(o.panel_height) + " px make an image of " + std::to_string(o.width) + " x " +
+        std::to_string(rows) + " px, more than the " + std::to_string(kTimelineMaxSide) +
+        " px per side and " + std::to_string(kTimelineMaxPixels / 1000000) +
+        " megapixels allowed; draw fewer tracks (--longest N, --track ID) or smaller panels "
+        "(--panel-height)");
   TimelinePlot plot;
-  plot.image = cv::Mat(o.panel_height * int(ids.size()), o.width, CV_8UC3, cv::Scalar::all(255));
+  plot.image = cv::Mat(int(rows), o.width, CV_8UC3, cv::Scalar::all(255));
   for (size_t k = 0; k < ids.size(); ++k) {
     const auto &states = decoded_states[ids[k]];
     TimelinePanel p;

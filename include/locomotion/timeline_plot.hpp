@@ -12,6 +12,11 @@
 namespace locomotion
 {
 
+// The largest picture drawn: px per side (PNG viewers and OpenCV's codecs stop near 2^15) and
+// pixels in all (3 bytes each).
+constexpr int kTimelineMaxSide = 32767;
+constexpr long long kTimelineMaxPixels = 64LL * 1000 * 1000;
+
 // What to draw and how big.
 struct TimelineOptions {
   int width = 1400;              // px of the image
@@ -46,8 +51,9 @@ cv::Scalar truth_colour();
 // Draws the decoded states of every track (or options.track); truth may be empty, else its
 // frames pair with decoded's by position and the truth person matched to the track (by ground
 // distance, same id on ties) is drawn underneath. Throws std::invalid_argument when decoded has no
-// frames, no tracks, or not options.track (the message lists the ids present), or the sizes are
-// too small to draw, and when truth has another frame count.
+// frames, no tracks, or not options.track (the message lists the ids present), when the sizes are
+// too small to draw or the picture would be larger than kTimelineMaxSide per side or
+// kTimelineMaxPixels in all, and when truth has another frame count.
 TimelinePlot plot_timeline(const std::vector<TruthFrame> &decoded,
                            const std::vector<TruthFrame> &truth = {},
                            const TimelineOptions &options = {});

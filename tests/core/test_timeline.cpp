@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <limits>
 #include <stdexcept>
 
 using namespace locomotion;
@@ -149,4 +150,61 @@ TEST(Timeline, RejectsEmptyInputAndUnknownTracksClearly)
   o = {};
   o.panel_height = 50;
   EXPECT_THROW(plot_timeline(one_walker(4, 10), {}, o), std::invalid_argument);
+}
+
+// Issue 17: --panel-height 100000 allocated gigabytes before the PNG encoder gave up. Sizes past
+// the limits are refused before anything is allocated, saying what to change.
+TEST(Timeline, RefusesPicturesTooLargeBeforeAllocating)
+{
+  TimelineOptions o;
+  o.panel_height = 100000;
+  try {
+    plot_timeline(one_walker(4, 10), {}, o);
+    FAIL() << "no exception for a 100000 px panel";
+  } catch (const std::invalid_argument &e) {
+    EXPECT_NE(std::string(e.what()).find("at most 32767 px"), std::string::npos) << e.what();
+  }
+  o = {};
+  o.width = 1000000;
+  EXPECT_THROW(plot_timeline(one_walker(4, 10), {}, o), std::invalid_argument);
+  // 60 tracks of 560 px: 33600 rows, too many; the message says how to draw fewer.
+  std::vector<TruthFrame> crowd(10);
+  for (int f = 0; f < 10; ++f) {
+    crowd[size_t(f)].frame = f;
+    for (int id = 0; id < 60; ++id)
+      crowd[size_t(f)].tracks.push_back(track(id, f, Eigen::Vector2d(id, 5)));
+  }
+  o = {};
+  try {
+    plot_timeline(crowd, {}, o);
+    FAIL() << "no exception for 60 panels";
+  } catch (const std::invalid_argument &e) {
+    EXPECT_NE(std::string(e.what()).find("--longest"), std::string::npos) << e.what();
+  }
+  o.longest = 10;
+  EXPECT_EQ(plot_timeline(crowd, {}, o).image.rows, 10 * 560);
+}
+
+// Issue 17: frame numbers near INT_MAX overflowed the tick loop and the column edges (UBSan);
+// now the curve is drawn there as anywhere.
+TEST(Timeline, FramesNearTheEndOfIntRangeAreDrawn)
+{
+  const int last = std::numeric_limits<int>::max();
+  std::vector<TruthFrame> seq = one_walker(4, 30);
+  for (TruthFrame &f : seq)
+    f.frame = last - 29 + f.frame;
+  TimelineOptions o;
+  o.width = 1000;
+  o.panel_height = 500;
+  const TimelinePlot plot = plot_timeline(seq, {}, o);
+  ASSERT_EQ(plot.panels.size(), 1u);
+  const TimelinePanel &p = plot.panels[0];
+  EXPECT_EQ(p.first_frame, last - 29);
+  EXPECT_EQ(p.last_frame, last);
+  const cv::Scalar c = timeline_track_colour(4);
+  for (int k = 0; k < 30; ++k) {
+    const int x = p.x_of(last - 29 + k);
+    EXPECT_TRUE(p.plot.contains(cv::Point(x, p.plot.y))) << "frame " << k;
+    EXPECT_TRUE(has_colour(plot.image, x, p.y_of(state_at(k)), c)) << "frame " << k;
+  }
 }
