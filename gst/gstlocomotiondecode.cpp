@@ -47,12 +47,14 @@
 #include "gstlocoevents.h"
 
 #include <gst/locomotion/locomotion.h>
+#include <glib/gstdio.h>
 #include <gst/video/video.h>
 #include <locomotion/bvh_writer.hpp>
 #include <locomotion/decoded_json.hpp>
 #include <locomotion/decoder.hpp>
 
 #include <algorithm>
+#include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <deque>
@@ -84,6 +86,14 @@ enum {
 #define DEFAULT_PROP_SPEED_PRIOR TRUE
 #define DEFAULT_PROP_SMOOTH_PHASE FALSE
 
+/* Held frames are whole video frames (1.3 MB each on vtest.avi, 3 to 8 MB at 1080p): at most
+ * this many seconds of the capture rate are held (never fewer than the default latency), which
+ * is several gait cycles, all a fixed-lag decision gains from. */
+#define MAX_LATENCY_SECONDS 3.0
+/* Fastest capture rate accepted: above it the legs move under a pixel between frames and the
+ * gait phases stop advancing. */
+#define MAX_CAPTURE_FPS 1000
+
 /* Where the default model is looked for: installed, then in the source tree. */
 static const char *const default_models[] = {
   LOCOMOTION_DATADIR "/locomotion-model.json",
@@ -103,6 +113,7 @@ struct GstLocomotionDecodePrivate {
   std::unique_ptr<locomotion::LocomotionModel> model;
   std::unique_ptr<locomotion::Camera> own_camera; /* from the camera property, as loaded */
   std::ofstream json, offline;
+  std::string json_file, offline_file; /* their names, for errors */
 
   /* Streaming state. */
   std::unique_ptr<locomotion::Camera> upstream_camera; /* from humantrack's event */
@@ -118,11 +129,15 @@ struct GstLocomotionDecodePrivate {
   /* Buffers waiting for their decision, and the serialized events between them, in order. */
   std::deque<GstMiniObject *> held;
   gint64 frame = 0;
+  /* The current segment, and whether the next frame is numbered by its stream position (after
+   * a flushing seek), so that frame numbers stay those of the video. */
+  GstSegment segment;
+  bool renumber = false;
   std::vector<gint64> pts_of_frame; /* for the offline output: -1 where none */
   gint64 first_frame = 0;
   std::map<int, locomotion::Mode> last_mode;
   bool warned_no_tracks = false, warned_no_flow = false, warned_camera = false;
-  bool warned_bad_track = false;
+  bool warned_bad_track = false, warned_latency = false;
   /* Per-frame scratch, reused. */
   std::vector<locomotion::FlowField> flows;
   std::vector<locomotion::TrackObservation> observations;
@@ -209,7 +224,9 @@ gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
   g_object_class_install_property (gobject_class, PROP_LATENCY,
       g_param_spec_uint ("latency", "Latency",
           "Frames each buffer is held so that its decision sees the frames after it (fixed-lag "
-          "Viterbi); added to the pipeline latency. 0: the filtered estimate, no delay",
+          "Viterbi); added to the pipeline latency. 0: the filtered estimate, no delay. Held "
+          "buffers are whole video frames, so at most 3 s of the capture rate (and never less "
+          "than 12 frames) are held: a larger value is lowered to that, with a warning",
           0, 10000, DEFAULT_PROP_LATENCY, ready));
   /**
    * GstLocomotionDecode:sigma:
@@ -293,6 +310,7 @@ gst_locomotion_decode_init (GstLocomotionDecode *self)
 {
   self->priv = new GstLocomotionDecodePrivate ();
   gst_video_info_init (&self->priv->info);
+  gst_segment_init (&self->priv->segment, GST_FORMAT_TIME);
 
   self->sinkpad = gst_pad_new_from_static_template (&sink_template, "sink");
   gst_pad_set_chain_function (self->sinkpad, GST_DEBUG_FUNCPTR (gst_locomotion_decode_chain));
@@ -443,6 +461,59 @@ gst_locomotion_decode_open (
   return true;
 }
 
+static std::string gst_locomotion_decode_bvh_name (const std::string &pattern, int id);
+
+/* The BVH files are written at EOS; their folder is checked at start, so that a bad path fails
+ * before the stream is processed. */
+static bool
+gst_locomotion_decode_check_bvh (GstLocomotionDecode *self, const std::string &pattern)
+{
+  if (pattern.empty ())
+    return true;
+  const std::string example = gst_locomotion_decode_bvh_name (pattern, 1);
+  gchar *dir = g_path_get_dirname (example.c_str ());
+  const bool is_dir = g_file_test (dir, G_FILE_TEST_IS_DIR);
+  const bool writable = is_dir && g_access (dir, W_OK) == 0;
+  if (!writable)
+    GST_ELEMENT_ERROR (self, RESOURCE, OPEN_WRITE,
+        ("Cannot write the BVH files \"%s\" (e.g. \"%s\").", pattern.c_str (), example.c_str ()),
+        ("The folder \"%s\" %s: create it, or set bvh-location elsewhere or unset it.", dir,
+            is_dir ? "is not writable" : "does not exist"));
+  g_free (dir);
+  return writable;
+}
+
+/* The locomotion model's measures must be a person's: a model file that says otherwise (a
+ * walking speed of 1e308 m/s) would decode nonsense. Returns what is wrong, or "". */
+static std::string
+gst_locomotion_decode_check_model (const locomotion::LocomotionModel &m)
+{
+  struct Range {
+    const char *what;
+    double value, lo, hi;
+    const char *unit;
+  };
+  const Range ranges[] = {
+    { "walking cycle", m.cycle_duration (locomotion::Mode::Walk), 0.3, 3.0, "s" },
+    { "running cycle", m.cycle_duration (locomotion::Mode::Run), 0.2, 2.0, "s" },
+    { "walking speed", m.speed (locomotion::Mode::Walk), 0.1, 4.0, "m/s" },
+    { "running speed", m.speed (locomotion::Mode::Run), 0.5, 12.0, "m/s" },
+    { "walking stride", m.stride_length (locomotion::Mode::Walk), 0.1, 4.0, "m" },
+    { "running stride", m.stride_length (locomotion::Mode::Run), 0.2, 8.0, "m" },
+    { "standing drift", m.speed (locomotion::Mode::Stand), 0.0, 1.0, "m/s" },
+    { "stature", m.height (), 0.5, 2.5, "m" },
+  };
+  for (const Range &r : ranges)
+    if (!(r.value >= r.lo && r.value <= r.hi)) {
+      gchar *text = g_strdup_printf ("its %s is %g %s, not a person's (%g to %g %s)", r.what,
+          r.value, r.unit, r.lo, r.hi, r.unit);
+      std::string out = text;
+      g_free (text);
+      return out;
+    }
+  return "";
+}
+
 /* Loads the model, the camera file and opens the outputs. */
 static bool
 gst_locomotion_decode_start (GstLocomotionDecode *self)
@@ -451,7 +522,7 @@ gst_locomotion_decode_start (GstLocomotionDecode *self)
   GST_OBJECT_LOCK (self);
   std::string model_path = p->model_path;
   const std::string camera_path = p->camera_path, json_path = p->json_path;
-  const std::string offline_path = p->offline_path;
+  const std::string offline_path = p->offline_path, bvh_path = p->bvh_path;
   GST_OBJECT_UNLOCK (self);
 
   if (model_path.empty ()) {
@@ -475,6 +546,15 @@ gst_locomotion_decode_start (GstLocomotionDecode *self)
         ("Cannot use the locomotion model \"%s\".", model_path.c_str ()), ("%s", e.what ()));
     return false;
   }
+  const std::string wrong = gst_locomotion_decode_check_model (*p->model);
+  if (!wrong.empty ()) {
+    GST_ELEMENT_ERROR (self, RESOURCE, SETTINGS,
+        ("The locomotion model \"%s\" is not a human one.", model_path.c_str ()),
+        ("%s: rebuild it with locomotion-model build, or unset model for the default one.",
+            wrong.c_str ()));
+    p->model.reset ();
+    return false;
+  }
   GST_INFO_OBJECT (self, "model %s", model_path.c_str ());
   p->own_camera.reset ();
   if (!camera_path.empty ()) {
@@ -486,8 +566,11 @@ gst_locomotion_decode_start (GstLocomotionDecode *self)
       return false;
     }
   }
+  p->json_file = json_path;
+  p->offline_file = offline_path;
   if (!gst_locomotion_decode_open (self, p->json, json_path, "JSON Lines") ||
-      !gst_locomotion_decode_open (self, p->offline, offline_path, "offline JSON Lines")) {
+      !gst_locomotion_decode_open (self, p->offline, offline_path, "offline JSON Lines") ||
+      !gst_locomotion_decode_check_bvh (self, bvh_path)) {
     /* Closed again, so that a later start opens them afresh. */
     if (p->json.is_open ())
       p->json.close ();
@@ -518,10 +601,13 @@ gst_locomotion_decode_stop (GstLocomotionDecode *self)
   p->have_info = false;
   gst_clear_caps (&p->caps);
   p->frame = 0;
+  p->renumber = false;
+  gst_segment_init (&p->segment, GST_FORMAT_TIME);
   p->first_frame = 0;
   p->pts_of_frame.clear ();
   p->last_mode.clear ();
   p->warned_no_tracks = p->warned_no_flow = p->warned_camera = p->warned_bad_track = false;
+  p->warned_latency = false;
   if (p->json.is_open ())
     p->json.close ();
   if (p->offline.is_open ())
@@ -540,21 +626,41 @@ gst_locomotion_decode_change_state (GstElement *element, GstStateChange transiti
   return ret;
 }
 
-/* The frame rate in use: the property, else humantrack's, else the caps'; 0 if none. */
+/* The frame rate in use: the property, else humantrack's, else the caps'; 0 if none. *from
+ * names where it came from. */
 static double
-gst_locomotion_decode_fps (GstLocomotionDecode *self)
+gst_locomotion_decode_fps (GstLocomotionDecode *self, const char **from = nullptr)
 {
   GstLocomotionDecodePrivate *p = self->priv;
   GST_OBJECT_LOCK (self);
   const gint n = p->fps_n, d = p->fps_d;
   GST_OBJECT_UNLOCK (self);
-  if (n > 0)
-    return (double)n / d;
-  if (p->upstream_fps_n > 0)
-    return (double)p->upstream_fps_n / p->upstream_fps_d;
-  if (p->have_info && GST_VIDEO_INFO_FPS_N (&p->info) > 0)
-    return (double)GST_VIDEO_INFO_FPS_N (&p->info) / GST_VIDEO_INFO_FPS_D (&p->info);
-  return 0;
+  const char *where = "";
+  double fps = 0;
+  if (n > 0) {
+    fps = (double)n / d;
+    where = "locomotiondecode's framerate property";
+  } else if (p->upstream_fps_n > 0) {
+    fps = (double)p->upstream_fps_n / p->upstream_fps_d;
+    where = "humantrack's framerate property";
+  } else if (p->have_info && GST_VIDEO_INFO_FPS_N (&p->info) > 0) {
+    fps = (double)GST_VIDEO_INFO_FPS_N (&p->info) / GST_VIDEO_INFO_FPS_D (&p->info);
+    where = "the caps";
+  }
+  if (from)
+    *from = where;
+  return fps;
+}
+
+/* The frames actually held for a requested latency at a capture rate (0: not known yet, taken
+ * as 30 fps). */
+static guint
+gst_locomotion_decode_lag (guint requested, double fps)
+{
+  const double rate = fps > 0 ? fps : 30.0;
+  const guint most = std::max<guint> (
+      DEFAULT_PROP_LATENCY, (guint)std::ceil (MAX_LATENCY_SECONDS * std::min (rate, 1000.0)));
+  return std::min (requested, most);
 }
 
 /* Builds the decoder for the negotiated frame size; false after posting an error. */
@@ -568,10 +674,20 @@ gst_locomotion_decode_setup (GstLocomotionDecode *self)
     return false;
   }
   const cv::Size size (GST_VIDEO_INFO_WIDTH (&p->info), GST_VIDEO_INFO_HEIGHT (&p->info));
-  p->fps = gst_locomotion_decode_fps (self);
+  const char *fps_from = "";
+  p->fps = gst_locomotion_decode_fps (self, &fps_from);
   if (!(p->fps > 0)) {
     GST_ELEMENT_ERROR (self, STREAM, FORMAT, ("locomotiondecode does not know the frame rate."),
         ("Neither the caps nor humantrack give one: set framerate=N/D."));
+    return false;
+  }
+  if (p->fps > MAX_CAPTURE_FPS) {
+    GST_ELEMENT_ERROR (self, RESOURCE, SETTINGS,
+        ("locomotiondecode got a frame rate of %.6g fps, not a capture rate.", p->fps),
+        ("The rate came from %s; above %d fps the legs move under a pixel between frames and "
+         "the gait phases cannot advance. Set framerate=N/D (on humantrack or here) to the rate "
+         "the camera captured at.",
+            fps_from, MAX_CAPTURE_FPS));
     return false;
   }
   try {
@@ -590,11 +706,22 @@ gst_locomotion_decode_setup (GstLocomotionDecode *self)
     }
     locomotion::DecoderParams params;
     GST_OBJECT_LOCK (self);
-    params.latency = (int)p->latency;
+    const guint requested = p->latency;
     params.sigma = p->sigma;
     params.speed.enabled = p->speed_prior;
     params.keep_sequence = !p->offline_path.empty () || !p->bvh_path.empty ();
     GST_OBJECT_UNLOCK (self);
+    const guint hold = gst_locomotion_decode_lag (requested, p->fps);
+    params.latency = (int)hold;
+    if (hold < requested && !p->warned_latency) {
+      GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
+          ("locomotiondecode holds %u frames, not latency=%u.", hold, requested),
+          ("Each held frame is a whole video frame in memory; %u frames at %.3g fps are %.0f s. "
+           "A fixed-lag decision gains nothing after a few gait cycles: at most %g s (%u "
+           "frames) are held. Set latency=%u or less to silence this.",
+              requested, p->fps, requested / p->fps, MAX_LATENCY_SECONDS, hold, hold));
+      p->warned_latency = true;
+    }
     p->decoder =
         std::make_unique<locomotion::LocomotionDecoder> (*p->model, *p->camera, p->fps, params);
   } catch (const std::exception &e) {
@@ -619,7 +746,8 @@ gst_locomotion_decode_setup (GstLocomotionDecode *self)
     gst_element_post_message (GST_ELEMENT (self), gst_message_new_latency (GST_OBJECT (self)));
   p->first_frame = p->frame;
   p->pts_of_frame.clear ();
-  GST_INFO_OBJECT (self, "decoding at %.3f fps, latency %u frames", p->fps, p->latency);
+  GST_INFO_OBJECT (
+      self, "decoding at %.3f fps, latency %d frames", p->fps, p->decoder->params ().latency);
   return true;
 }
 
@@ -784,9 +912,13 @@ gst_locomotion_decode_release (GstLocomotionDecode *self, const locomotion::Deco
             << '\n';
     p->json.flush ();
     if (!p->json) {
+      const int err = errno;
       gst_buffer_unref (buf);
-      GST_ELEMENT_ERROR (
-          self, RESOURCE, WRITE, ("Cannot write the JSON Lines file."), ("The disk may be full."));
+      GST_ELEMENT_ERROR (self, RESOURCE, WRITE,
+          ("Cannot write the JSON Lines file \"%s\".", p->json_file.c_str ()),
+          ("Writing frame %" G_GINT64_FORMAT " failed (%s): the disk may be full; free space or "
+           "set json-location elsewhere.",
+              d.frame, g_strerror (err)));
       return GST_FLOW_ERROR;
     }
   }
@@ -861,8 +993,12 @@ gst_locomotion_decode_write_offline (GstLocomotionDecode *self)
     }
     p->offline.flush ();
     if (!p->offline) {
-      GST_ELEMENT_ERROR (self, RESOURCE, WRITE, ("Cannot write the offline JSON Lines file."),
-          ("The disk may be full."));
+      const int err = errno;
+      GST_ELEMENT_ERROR (self, RESOURCE, WRITE,
+          ("Cannot write the offline JSON Lines file \"%s\".", p->offline_file.c_str ()),
+          ("Writing failed (%s): the disk may be full; free space or set offline-json-location "
+           "elsewhere.",
+              g_strerror (err)));
       return false;
     }
   }
@@ -926,6 +1062,22 @@ gst_locomotion_decode_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
   if (!p->decoder && !gst_locomotion_decode_setup (self)) {
     gst_buffer_unref (buf);
     return GST_FLOW_ERROR;
+  }
+  if (p->renumber) {
+    /* After a flushing seek: the frame number of the stream position at the stream's rate (a
+     * seek to the start is frame 0 again, as in the video). */
+    p->renumber = false;
+    if (GST_BUFFER_PTS_IS_VALID (buf) && p->segment.format == GST_FORMAT_TIME &&
+        GST_VIDEO_INFO_FPS_N (&p->info) > 0) {
+      const guint64 position =
+          gst_segment_to_stream_time (&p->segment, GST_FORMAT_TIME, GST_BUFFER_PTS (buf));
+      if (GST_CLOCK_TIME_IS_VALID (position)) {
+        p->frame = (gint64)gst_util_uint64_scale_round (position, GST_VIDEO_INFO_FPS_N (&p->info),
+            (guint64)GST_VIDEO_INFO_FPS_D (&p->info) * GST_SECOND);
+        p->first_frame = p->frame;
+        GST_DEBUG_OBJECT (self, "after the seek, frame %" G_GINT64_FORMAT, p->frame);
+      }
+    }
   }
   std::vector<locomotion::DecodedFrame> &decided = p->decided;
   try {
@@ -1020,7 +1172,12 @@ gst_locomotion_decode_sink_event (GstPad *pad, GstObject *parent, GstEvent *even
       p->first_frame = p->frame;
       p->pts_of_frame.clear ();
       p->last_mode.clear ();
+      p->renumber = true;
+      gst_segment_init (&p->segment, GST_FORMAT_TIME);
       return gst_pad_event_default (pad, parent, event);
+    case GST_EVENT_SEGMENT:
+      gst_event_copy_segment (event, &p->segment);
+      break;
     case GST_EVENT_EOS: {
       const bool ok = gst_locomotion_decode_drain (self) != GST_FLOW_ERROR &&
                       gst_locomotion_decode_write_offline (self);
@@ -1087,8 +1244,10 @@ gst_locomotion_decode_sink_query (GstPad *pad, GstObject *parent, GstQuery *quer
         return FALSE;
       /* Up to latency + 1 buffers wait here: an upstream pool must hold that many more. */
       GST_OBJECT_LOCK (self);
-      const guint extra = p->latency + 1;
+      const guint requested = p->latency;
       GST_OBJECT_UNLOCK (self);
+      const guint extra =
+          gst_locomotion_decode_lag (requested, gst_locomotion_decode_fps (self)) + 1;
       for (guint i = 0; i < gst_query_get_n_allocation_pools (query); i++) {
         GstBufferPool *pool;
         guint size, min, max;

@@ -9,6 +9,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 #include <vector>
 
@@ -221,7 +222,10 @@ TEST(LocomotionDecode, BadFilesAreErrorsAtStart)
 {
   for (const std::string props :
        {"json-location=/nonexistent-dir/out.jsonl",
-        "offline-json-location=/nonexistent-dir/out.jsonl", "model=/nonexistent-dir/model.json"}) {
+        "offline-json-location=/nonexistent-dir/out.jsonl", "model=/nonexistent-dir/model.json",
+        // Written at EOS, but its folder is checked at start (issue 17: it failed at EOS, after
+        // the whole stream had been processed).
+        "bvh-location=/nonexistent-dir/track-%u.bvh"}) {
     GstElement *e = gst_parse_launch(("locomotiondecode " + props).c_str(), nullptr);
     ASSERT_NE(e, nullptr);
     GstBus *bus = gst_bus_new();
@@ -294,4 +298,172 @@ TEST(LocomotionDecode, MalformedTracksAreSkippedWithOneWarning)
   GstBuffer *b = gst_harness_pull(t.h);
   EXPECT_EQ(gst_buffer_get_loco_state_meta(b)->n_states, 0u);
   gst_buffer_unref(b);
+}
+
+namespace
+{
+
+// The message text and details of the first message of a type on the bus ("" when none).
+std::string first_message(GstBus *bus, GstMessageType type)
+{
+  GstMessage *m = gst_bus_pop_filtered(bus, type);
+  if (!m)
+    return "";
+  GError *err = nullptr;
+  gchar *dbg = nullptr;
+  if (type == GST_MESSAGE_ERROR)
+    gst_message_parse_error(m, &err, &dbg);
+  else
+    gst_message_parse_warning(m, &err, &dbg);
+  std::string text = std::string(err->message) + " | " + (dbg ? dbg : "");
+  g_error_free(err);
+  g_free(dbg);
+  gst_message_unref(m);
+  return text;
+}
+
+// Warnings posted so far whose text holds `what`, popped (with every other message).
+int warnings_about(GstBus *bus, const std::string &what)
+{
+  int n = 0;
+  while (GstMessage *m = gst_bus_pop(bus)) {
+    if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_WARNING) {
+      GError *err = nullptr;
+      gst_message_parse_warning(m, &err, nullptr);
+      n += std::string(err->message).find(what) != std::string::npos;
+      g_error_free(err);
+    }
+    gst_message_unref(m);
+  }
+  return n;
+}
+
+// A flushing seek as upstream does it: flush, then a segment from `start`.
+void seek(GstHarness *h, GstClockTime start)
+{
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_flush_start()));
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_flush_stop(TRUE)));
+  GstSegment seg;
+  gst_segment_init(&seg, GST_FORMAT_TIME);
+  seg.start = seg.time = seg.position = start;
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_segment(&seg)));
+}
+
+} // namespace
+
+// Issue 17: latency=10000 held up to 10000 whole frames (1.13 GB on vtest.avi). At most 3 s of
+// the capture rate are held (75 frames at 25 fps), with a warning that says so; the latency
+// query and the frames that leave agree.
+TEST(LocomotionDecode, LatencyIsCappedAtAFewSecondsWithAWarning)
+{
+  Harness t("latency=10000");
+  gst_harness_set_src_caps_str(t.h, kCaps);
+  for (int i = 0; i < 100; ++i)
+    ASSERT_EQ(gst_harness_push(t.h, frame(i)), GST_FLOW_OK);
+  EXPECT_EQ(gst_harness_buffers_received(t.h), 25u) << "75 frames held, not 10000";
+  EXPECT_EQ(gst_harness_query_latency(t.h), 75 * GST_SECOND / 25);
+  EXPECT_EQ(warnings_about(t.bus, "holds 75 frames, not latency=10000"), 1) << "said once";
+  ASSERT_TRUE(gst_harness_push_event(t.h, gst_event_new_eos()));
+  EXPECT_EQ(gst_harness_buffers_received(t.h), 100u);
+
+  // The default and anything within the cap are held as asked, without a word.
+  Harness ok("latency=60");
+  gst_harness_set_src_caps_str(ok.h, kCaps);
+  for (int i = 0; i < 70; ++i)
+    ASSERT_EQ(gst_harness_push(ok.h, frame(i)), GST_FLOW_OK);
+  EXPECT_EQ(gst_harness_buffers_received(ok.h), 10u);
+  EXPECT_EQ(warnings_about(ok.bus, "holds"), 0);
+}
+
+// Issue 17: after a flushing seek the JSON frame counter went on counting (the file said frame
+// 160 at pts 0). Frame numbers follow the stream position: a seek to the start is frame 0 again,
+// a seek to 4 s at 25 fps is frame 100; the offline file agrees.
+TEST(LocomotionDecode, FrameNumbersFollowTheStreamPositionAfterASeek)
+{
+  const fs::path dir = temp_dir("seek");
+  const std::string json = (dir / "out.jsonl").string(), offline = (dir / "off.jsonl").string();
+  {
+    Harness t("latency=0 json-location=\"" + json + "\" offline-json-location=\"" + offline + "\"");
+    gst_harness_set_src_caps_str(t.h, kCaps);
+    for (int i = 0; i < 10; ++i)
+      ASSERT_EQ(gst_harness_push(t.h, frame(i)), GST_FLOW_OK);
+    seek(t.h, 0);
+    for (int i = 0; i < 10; ++i)
+      ASSERT_EQ(gst_harness_push(t.h, frame(i)), GST_FLOW_OK);
+    seek(t.h, 4 * GST_SECOND);
+    for (int i = 100; i < 110; ++i)
+      ASSERT_EQ(gst_harness_push(t.h, frame(i)), GST_FLOW_OK);
+    ASSERT_TRUE(gst_harness_push_event(t.h, gst_event_new_eos()));
+    EXPECT_EQ(t.count(GST_MESSAGE_ERROR), 0);
+  }
+  const std::vector<locomotion::TruthFrame> lines = locomotion::read_truth(json);
+  ASSERT_EQ(lines.size(), 30u);
+  for (size_t k = 0; k < lines.size(); ++k) {
+    const int expected = k < 10 ? int(k) : k < 20 ? int(k) - 10 : 100 + int(k) - 20;
+    EXPECT_EQ(lines[k].frame, expected) << "line " << k;
+    ASSERT_TRUE(lines[k].pts.has_value());
+    EXPECT_EQ(*lines[k].pts, std::int64_t(gst_util_uint64_scale(expected, GST_SECOND, 25)))
+        << "line " << k << ": the frame number is the pts' frame";
+  }
+  // The offline file holds the frames since the last seek, numbered the same way.
+  const std::vector<locomotion::TruthFrame> off = locomotion::read_truth(offline);
+  ASSERT_EQ(off.size(), 10u);
+  for (size_t k = 0; k < off.size(); ++k) {
+    EXPECT_EQ(off[k].frame, 100 + int(k));
+    ASSERT_TRUE(off[k].pts.has_value());
+    EXPECT_EQ(*off[k].pts, std::int64_t(gst_util_uint64_scale(100 + k, GST_SECOND, 25)));
+  }
+}
+
+// Issue 17: a full disk's error did not name the file.
+TEST(LocomotionDecode, AFullDiskErrorNamesTheFile)
+{
+  if (!fs::exists("/dev/full"))
+    GTEST_SKIP() << "no /dev/full here";
+  Harness t("latency=0 json-location=/dev/full");
+  gst_harness_set_src_caps_str(t.h, kCaps);
+  EXPECT_EQ(gst_harness_push(t.h, frame(0)), GST_FLOW_ERROR);
+  const std::string error = first_message(t.bus, GST_MESSAGE_ERROR);
+  EXPECT_NE(error.find("\"/dev/full\""), std::string::npos) << error;
+  EXPECT_NE(error.find("disk may be full"), std::string::npos) << error;
+}
+
+// Issue 17: framerate=2147483647/1 froze the phases at W11-W13; it is refused, saying why.
+TEST(LocomotionDecode, AFrameRateNoCameraCapturesAtIsRefused)
+{
+  Harness t("framerate=2147483647/1");
+  gst_harness_set_src_caps_str(t.h, kCaps);
+  EXPECT_EQ(gst_harness_push(t.h, frame(0)), GST_FLOW_ERROR);
+  const std::string error = first_message(t.bus, GST_MESSAGE_ERROR);
+  EXPECT_NE(error.find("not a capture rate"), std::string::npos) << error;
+  EXPECT_NE(error.find("framerate property"), std::string::npos) << error;
+}
+
+// Issue 17: a model whose walking speed is 1e308 m/s was accepted; it fails at start, naming
+// the measure.
+TEST(LocomotionDecode, AModelThatIsNoPersonIsRefusedAtStart)
+{
+  std::ifstream in(source_file("data/locomotion-model.json"));
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t walk = text.find("\"walk\":{");
+  ASSERT_NE(walk, std::string::npos);
+  const std::string key = "\"speed\":{\"mean\":";
+  const size_t at = text.find(key, walk);
+  ASSERT_NE(at, std::string::npos);
+  const size_t from = at + key.size(), to = text.find(',', from);
+  text.replace(from, to - from, "1e308");
+  const std::string path = (temp_dir("model") / "fast.json").string();
+  std::ofstream(path) << text;
+
+  GstElement *e = gst_parse_launch(("locomotiondecode model=" + path).c_str(), nullptr);
+  ASSERT_NE(e, nullptr);
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(e, bus);
+  EXPECT_EQ(gst_element_set_state(e, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+  const std::string error = first_message(bus, GST_MESSAGE_ERROR);
+  EXPECT_NE(error.find("walking speed is 1e+308 m/s"), std::string::npos) << error;
+  EXPECT_NE(error.find(path), std::string::npos) << error;
+  gst_element_set_state(e, GST_STATE_NULL);
+  gst_object_unref(e);
+  gst_object_unref(bus);
 }
