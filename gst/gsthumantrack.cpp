@@ -80,6 +80,10 @@ enum {
 #define DEFAULT_PROP_DROP_FRAMES 30
 #define DEFAULT_PROP_HOLD_BACKGROUND TRUE
 
+/* Fastest capture rate accepted: above it people move under a pixel between frames and times
+ * round away (2147483647/1 froze the gait phases downstream). */
+#define MAX_CAPTURE_FPS 1000
+
 struct GstHumanTrackPrivate {
   /* Properties (under the object lock). */
   std::string camera_path;
@@ -91,6 +95,8 @@ struct GstHumanTrackPrivate {
   int drop_frames = DEFAULT_PROP_DROP_FRAMES;
   bool hold_background = DEFAULT_PROP_HOLD_BACKGROUND;
   bool tracker_dirty = true;
+  /* The min-height/max-height pair last warned about, so that it is said once. */
+  double warned_min = -1, warned_max = -1;
 
   /* Streaming state. */
   std::unique_ptr<locomotion::Camera> calibrated; /* as loaded, any size */
@@ -98,6 +104,8 @@ struct GstHumanTrackPrivate {
   std::unique_ptr<locomotion::PersonTracker> tracker;
   GstVideoInfo info;
   guint64 frame = 0;
+  /* After a flushing seek the next frame is numbered by its stream position. */
+  bool renumber = false;
   double last_t = -1;
   bool warned_no_mask = false;
   bool sent_empty_hold = true;
@@ -170,7 +178,7 @@ gst_human_track_class_init (GstHumanTrackClass *klass)
       gst_param_spec_fraction ("framerate", "Frame rate",
           "The rate at which the frames were captured, for speeds in m/s, where the container "
           "says otherwise (vtest.avi: 7/1 although its header says 10/1); 0/1 uses the "
-          "timestamps",
+          "timestamps; at most 1000/1 (a faster rate fails at start)",
           0, 1, G_MAXINT, 1, 0, 1, (GParamFlags)(flags | GST_PARAM_MUTABLE_READY)));
   /**
    * GstHumanTrack:min-height:
@@ -180,7 +188,9 @@ gst_human_track_class_init (GstHumanTrackClass *klass)
   g_object_class_install_property (gobject_class, PROP_MIN_HEIGHT,
       g_param_spec_double ("min-height", "Minimum height",
           "Shortest standing height in metres a blob may show to be taken for a person (a "
-          "tolerance of 0.1 m is added for ragged masks); restarts tracking",
+          "tolerance of 0.1 m is added for ragged masks); at most max-height (else an error "
+          "at start, a warning in PLAYING, where the previous heights stay in use); restarts "
+          "tracking",
           0.3, 3.0, DEFAULT_PROP_MIN_HEIGHT, live));
   /**
    * GstHumanTrack:max-height:
@@ -189,8 +199,8 @@ gst_human_track_class_init (GstHumanTrackClass *klass)
    */
   g_object_class_install_property (gobject_class, PROP_MAX_HEIGHT,
       g_param_spec_double ("max-height", "Maximum height",
-          "Tallest standing height in metres a blob may show to be taken for a person; "
-          "restarts tracking",
+          "Tallest standing height in metres a blob may show to be taken for a person; at least "
+          "min-height; restarts tracking",
           0.3, 3.0, DEFAULT_PROP_MAX_HEIGHT, live));
   /**
    * GstHumanTrack:gate-distance:
@@ -364,7 +374,24 @@ gst_human_track_start (GstBaseTransform *trans)
 
   GST_OBJECT_LOCK (self);
   const std::string path = p->camera_path;
+  const gint fps_n = p->fps_n, fps_d = p->fps_d;
+  const double min_height = p->min_height, max_height = p->max_height;
   GST_OBJECT_UNLOCK (self);
+  if (fps_n > 0 && gst_util_fraction_compare (fps_n, fps_d, MAX_CAPTURE_FPS, 1) > 0) {
+    GST_ELEMENT_ERROR (self, RESOURCE, SETTINGS,
+        ("humantrack framerate=%d/%d is not a capture rate.", fps_n, fps_d),
+        ("Give the rate the camera captured at, at most %d/1 (vtest.avi: 7/1), or 0/1 to use "
+         "the timestamps.",
+            MAX_CAPTURE_FPS));
+    return FALSE;
+  }
+  if (min_height > max_height) {
+    GST_ELEMENT_ERROR (self, RESOURCE, SETTINGS,
+        ("humantrack min-height (%.2f m) is above max-height (%.2f m).", min_height, max_height),
+        ("Nobody can be both: no blob would be taken for a person. Set min-height at most "
+         "max-height (defaults 1.5 and 2.0 m)."));
+    return FALSE;
+  }
   p->calibrated.reset ();
   if (path.empty ()) {
     GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS, ("humantrack has no camera file."),
@@ -389,6 +416,7 @@ gst_human_track_stop (GstBaseTransform *trans)
   p->tracker.reset ();
   p->camera.reset ();
   p->frame = 0;
+  p->renumber = false;
   p->last_t = -1;
   p->warned_no_mask = false;
   p->confirmed.clear ();
@@ -436,6 +464,7 @@ gst_human_track_sink_event (GstBaseTransform *trans, GstEvent *event)
       p->tracker->reset ();
     p->last_t = -1;
     p->confirmed.clear ();
+    p->renumber = true;
   }
   return GST_BASE_TRANSFORM_CLASS (parent_class)->sink_event (trans, event);
 }
@@ -470,11 +499,39 @@ gst_human_track_time (GstHumanTrack *self, GstBuffer *buf, gint fps_n, gint fps_
   return true;
 }
 
+/* The frame number of a buffer's stream position at the stream's rate (a seek to 16 s of a
+ * 10 fps file is frame 160); false where the pts or the rate is unknown. */
+static bool
+gst_human_track_position_frame (GstHumanTrack *self, GstBuffer *buf, guint64 &frame)
+{
+  GstHumanTrackPrivate *p = self->priv;
+  const GstSegment *segment = &GST_BASE_TRANSFORM (self)->segment;
+  if (!GST_BUFFER_PTS_IS_VALID (buf) || segment->format != GST_FORMAT_TIME ||
+      GST_VIDEO_INFO_FPS_N (&p->info) <= 0)
+    return false;
+  const guint64 position =
+      gst_segment_to_stream_time (segment, GST_FORMAT_TIME, GST_BUFFER_PTS (buf));
+  if (!GST_CLOCK_TIME_IS_VALID (position))
+    return false;
+  frame = gst_util_uint64_scale_round (position, GST_VIDEO_INFO_FPS_N (&p->info),
+      (guint64)GST_VIDEO_INFO_FPS_D (&p->info) * GST_SECOND);
+  return true;
+}
+
 static GstFlowReturn
 gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
 {
   GstHumanTrack *self = GST_HUMAN_TRACK (trans);
   GstHumanTrackPrivate *p = self->priv;
+
+  if (p->renumber) {
+    guint64 frame;
+    if (gst_human_track_position_frame (self, buf, frame)) {
+      GST_DEBUG_OBJECT (self, "after the seek, frame %" G_GUINT64_FORMAT, frame);
+      p->frame = frame;
+    }
+    p->renumber = false;
+  }
 
   GstLocoMaskMeta *mask_meta = gst_buffer_get_loco_mask_meta (buf);
   if (!mask_meta) {
@@ -489,24 +546,47 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
   }
 
   try {
+    /* Settings are copied under the lock; the tracker is built outside it. */
     GST_OBJECT_LOCK (self);
-    if (p->tracker_dirty || !p->tracker) {
-      locomotion::TrackerParams params;
-      params.detection.min_height_m = p->min_height;
-      params.detection.max_height_m = std::max (p->min_height, p->max_height);
-      params.gate_max_m = p->gate_distance;
-      params.confirm_frames = p->confirm_frames;
-      params.drop_frames = p->drop_frames;
-      p->tracker = std::make_unique<locomotion::PersonTracker> (*p->camera, params);
-      p->tracker_dirty = false;
-      p->last_t = -1;
-      p->confirmed.clear ();
-    }
+    const bool rebuild = p->tracker_dirty || !p->tracker;
+    p->tracker_dirty = false;
+    locomotion::TrackerParams params;
+    params.detection.min_height_m = p->min_height;
+    params.detection.max_height_m = p->max_height;
+    params.gate_max_m = p->gate_distance;
+    params.confirm_frames = p->confirm_frames;
+    params.drop_frames = p->drop_frames;
     const gint fps_n = p->fps_n, fps_d = p->fps_d;
     const bool hold = p->hold_background;
     const bool send_camera = p->camera_event_due;
     p->camera_event_due = false;
     GST_OBJECT_UNLOCK (self);
+
+    const double min_h = params.detection.min_height_m, max_h = params.detection.max_height_m;
+    if (rebuild && min_h > max_h && p->tracker) {
+      /* Changed in PLAYING (perhaps one of the two on its way to a new pair): say so once and
+       * keep tracking with the heights in use. */
+      if (min_h != p->warned_min || max_h != p->warned_max)
+        GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
+            ("humantrack min-height (%.2f m) is above max-height (%.2f m).", min_h, max_h),
+            ("Nobody can be both; the previous heights (%.2f to %.2f m) stay in use until "
+             "min-height is at most max-height.",
+                p->tracker->params ().detection.min_height_m,
+                p->tracker->params ().detection.max_height_m));
+      p->warned_min = min_h;
+      p->warned_max = max_h;
+    } else if (rebuild) {
+      if (min_h > max_h) {
+        GST_ELEMENT_ERROR (self, RESOURCE, SETTINGS,
+            ("humantrack min-height (%.2f m) is above max-height (%.2f m).", min_h, max_h),
+            ("Nobody can be both: set min-height at most max-height."));
+        return GST_FLOW_ERROR;
+      }
+      p->tracker = std::make_unique<locomotion::PersonTracker> (*p->camera, params);
+      p->last_t = -1;
+      p->confirmed.clear ();
+      p->warned_min = p->warned_max = -1;
+    }
 
     /* The elements after us (locomotiondecode) project with the same camera and frame rate. */
     if (send_camera)

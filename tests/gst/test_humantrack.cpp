@@ -277,3 +277,108 @@ TEST(HumanTrack, MissingCameraFileIsAClearErrorAtStart)
   gst_object_unref(bus);
   gst_object_unref(e);
 }
+
+namespace
+{
+
+// The first message of a type on an element's own bus, text and details ("" when none).
+std::string start_failure(const std::string &launch, GstStateChangeReturn &ret)
+{
+  GstElement *e = gst_parse_launch(launch.c_str(), nullptr);
+  if (!e)
+    return "cannot make " + launch;
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(e, bus);
+  ret = gst_element_set_state(e, GST_STATE_PAUSED);
+  const std::string text = first_error(bus);
+  gst_element_set_state(e, GST_STATE_NULL);
+  gst_element_set_bus(e, nullptr);
+  gst_object_unref(bus);
+  gst_object_unref(e);
+  return text;
+}
+
+} // namespace
+
+// Issue 17: settings that made silent nonsense are refused at start, saying what is wrong.
+TEST(HumanTrack, NonsenseSettingsFailAtStartSayingWhy)
+{
+  GstStateChangeReturn ret;
+  std::string error = start_failure("humantrack framerate=2147483647/1", ret);
+  EXPECT_EQ(ret, GST_STATE_CHANGE_FAILURE);
+  EXPECT_NE(error.find("framerate=2147483647/1 is not a capture rate"), std::string::npos) << error;
+  error = start_failure("humantrack min-height=1.9 max-height=1.6", ret);
+  EXPECT_EQ(ret, GST_STATE_CHANGE_FAILURE);
+  EXPECT_NE(error.find("min-height (1.90 m) is above max-height (1.60 m)"), std::string::npos)
+      << error;
+  error = start_failure("humantrack framerate=30/1 min-height=1.6 max-height=1.9", ret);
+  EXPECT_NE(ret, GST_STATE_CHANGE_FAILURE) << error;
+}
+
+// Issue 17: min-height set above max-height in PLAYING (perhaps on the way to a new pair) warns
+// once and keeps tracking with the heights in use; a consistent pair then applies.
+TEST(HumanTrack, InvertedHeightsInPlayingWarnAndKeepTracking)
+{
+  PipelineRun run("humantrack camera=" + default_camera());
+  GstLocoTrack t = walk(run, 1.3, 10, 20);
+  ASSERT_EQ(t.status, GST_LOCO_TRACK_CONFIRMED);
+  GstElement *track = gst_harness_find_element(run.h, "humantrack");
+  g_object_set(track, "min-height", 2.2, nullptr);
+  gst_object_unref(track);
+  const locomotion::Camera cam = locomotion::Camera::load(default_camera());
+  for (int i = 20; i < 30; ++i) {
+    GstBuffer *out = gst_harness_push_and_pull(
+        run.h, person_frame(cam, -1.5 + 1.3 * i / 10, 9.0, i, GST_SECOND / 10));
+    ASSERT_NE(out, nullptr);
+    GstLocoTrackMeta *tm = gst_buffer_get_loco_track_meta(out);
+    ASSERT_NE(tm, nullptr);
+    ASSERT_EQ(tm->n_tracks, 1u) << "frame " << i;
+    EXPECT_EQ(tm->tracks[0].status, GST_LOCO_TRACK_CONFIRMED) << "frame " << i;
+    gst_buffer_unref(out);
+  }
+  int warnings = 0, errors = 0;
+  while (GstMessage *m = gst_bus_pop(run.bus)) {
+    if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_WARNING) {
+      GError *err = nullptr;
+      gst_message_parse_warning(m, &err, nullptr);
+      EXPECT_NE(std::string(err->message).find("min-height (2.20 m) is above max-height (2.00 m)"),
+                std::string::npos)
+          << err->message;
+      g_error_free(err);
+      ++warnings;
+    }
+    errors += GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR;
+    gst_message_unref(m);
+  }
+  EXPECT_EQ(warnings, 1);
+  EXPECT_EQ(errors, 0);
+}
+
+// Issue 17: after a flushing seek, frame numbers (in the track messages) follow the stream
+// position, not a count of the frames seen since start.
+TEST(HumanTrack, FrameNumbersFollowTheStreamPositionAfterASeek)
+{
+  PipelineRun run("humantrack camera=" + default_camera());
+  auto started_frame = [&run] {
+    guint64 frame = G_MAXUINT64;
+    while (GstMessage *m = gst_bus_pop_filtered(run.bus, GST_MESSAGE_ELEMENT)) {
+      const GstStructure *s = gst_message_get_structure(m);
+      if (gst_structure_has_name(s, "track-started"))
+        gst_structure_get_uint64(s, "frame", &frame);
+      gst_message_unref(m);
+    }
+    return frame;
+  };
+  walk(run, 1.3, 10, 20);
+  const guint64 first = started_frame();
+  ASSERT_LT(first, 20u);
+  ASSERT_TRUE(gst_harness_push_event(run.h, gst_event_new_flush_start()));
+  ASSERT_TRUE(gst_harness_push_event(run.h, gst_event_new_flush_stop(TRUE)));
+  GstSegment seg;
+  gst_segment_init(&seg, GST_FORMAT_TIME);
+  ASSERT_TRUE(gst_harness_push_event(run.h, gst_event_new_segment(&seg)));
+  walk(run, 1.3, 10, 20); // pts from 0 again: a seek to the start
+  // Confirmed as many frames into the replay as the first time: the same frame number, not 20
+  // more.
+  EXPECT_EQ(started_frame(), first);
+}
