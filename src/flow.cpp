@@ -24,8 +24,15 @@ FlowEstimator::FlowEstimator(const FlowParams &params) : params_(params)
     throw std::invalid_argument("flow search range must be 1 to 64 pixels");
   if (params_.step < 1)
     throw std::invalid_argument("flow grid step must be at least 1 pixel");
-  if (params_.method == FlowMethod::Dis)
+  if (params_.method == FlowMethod::Dis) {
+    // The fast preset, but down to full resolution: it is tuned for whole frames (its finest
+    // level is a quarter of the image), and a person's box is small.
     dis_ = cv::DISOpticalFlow::create(cv::DISOpticalFlow::PRESET_FAST);
+    dis_->setFinestScale(0);
+    dis_short_ = dis_->getPatchSize() << dis_->getFinestScale();
+    for (dis_long_ = dis_short_; !dis_fits({dis_long_, dis_long_});)
+      ++dis_long_;
+  }
 }
 
 void FlowEstimator::compute(const cv::Mat &prev, const cv::Mat &cur, const cv::Rect &region,
@@ -41,6 +48,7 @@ void FlowEstimator::compute(const cv::Mat &prev, const cv::Mat &cur, const cv::R
   const size_t n = size_t(out.cols) * out.rows;
   out.vectors.assign(n, cv::Point2f(0, 0));
   out.valid.assign(n, 0);
+  out.method = params_.method;
   if (n == 0)
     return;
 
@@ -175,29 +183,93 @@ cv::Point2f FlowEstimator::refine(const cv::Mat &prev, const cv::Mat &cur, cv::P
   return {float(dx), float(dy)};
 }
 
+bool FlowEstimator::dis_fits(cv::Size size) const
+{
+  if (!dis_)
+    return false;
+  const int patch = dis_->getPatchSize(), finest = dis_->getFinestScale();
+  const int shorter = std::min(size.width, size.height), longer = std::max(size.width, size.height);
+  if (shorter < (patch << finest))
+    return false;
+  // OpenCV's choice of the coarsest level (modules/video/src/dis_flow.cpp, 4.x): motion up to a
+  // quarter of the longer side, and no level whose shorter side is under a patch.
+  const int by_motion = int(std::log(longer / (4.0 * patch)) / std::log(2.0) + 0.5);
+  const int by_patch = int(std::log(double(shorter / patch)) / std::log(2.0));
+  return std::min(by_motion, by_patch) >= finest;
+}
+
+namespace
+{
+
+// A continuous image of this size and type over storage, which grows only when too small.
+cv::Mat scratch(cv::Mat &storage, cv::Size size, int type)
+{
+  const size_t bytes = size_t(size.area()) * CV_ELEM_SIZE(type);
+  if (storage.total() < bytes)
+    storage.create(1, int(bytes), CV_8UC1);
+  return cv::Mat(size, type, storage.data);
+}
+
+// r grown to at least size around its centre, as far as the image allows, then moved inside it
+// (it still covers r when r lies in the image).
+cv::Rect grow_within(const cv::Rect &r, cv::Size size, cv::Size image)
+{
+  const int w = std::min(std::max(r.width, size.width), image.width);
+  const int h = std::min(std::max(r.height, size.height), image.height);
+  const int x = std::clamp(r.x - (w - r.width) / 2, 0, image.width - w);
+  const int y = std::clamp(r.y - (h - r.height) / 2, 0, image.height - h);
+  return {x, y, w, h};
+}
+
+} // namespace
+
 void FlowEstimator::dis(const cv::Mat &prev, const cv::Mat &cur, FlowField &out)
 {
   // DIS needs context around the region to go coarse to fine; flow is measured backwards (from
   // the current image to the previous one) and negated, to match block matching's convention.
   const int margin = 2 * params_.search_range + params_.block_size;
   const cv::Rect image(0, 0, cur.cols, cur.rows);
-  const cv::Rect work = cv::Rect(out.region.x - margin, out.region.y - margin,
-                                 out.region.width + 2 * margin, out.region.height + 2 * margin) &
-                        image;
-  // DIS wants continuous images of at least a few pixels a side.
-  if (work.width < 16 || work.height < 16)
+  cv::Rect work = cv::Rect(out.region.x - margin, out.region.y - margin,
+                           out.region.width + 2 * margin, out.region.height + 2 * margin) &
+                  image;
+  // Small regions, or regions cut by the frame's border, get more context up to the size DIS
+  // takes; where the frame itself is smaller, block matching measures the region.
+  cv::Size want(std::max(work.width, dis_short_), std::max(work.height, dis_short_));
+  if (!dis_fits(want)) {
+    if ((want.height >= want.width && cur.rows >= dis_long_) || cur.cols < dis_long_)
+      want.height = dis_long_;
+    else
+      want.width = dis_long_;
+  }
+  work = grow_within(work, want, image.size());
+  if (!dis_fits(work.size())) {
+    block_matching(prev, cur, out);
+    out.method = FlowMethod::BlockMatching;
     return;
-  cur(work).copyTo(dis_cur_);
-  prev(work).copyTo(dis_prev_);
-  dis_->calc(dis_cur_, dis_prev_, dense_);
+  }
+
+  // Continuous copies, as DIS requires.
+  const cv::Mat c = scratch(dis_cur_buf_, work.size(), CV_8UC1);
+  const cv::Mat p = scratch(dis_prev_buf_, work.size(), CV_8UC1);
+  cur(work).copyTo(c);
+  prev(work).copyTo(p);
+  // The flow argument is an input too: DIS takes a CV_32FC2 flow of the images' size as its
+  // initial estimate and keeps that estimate's pyramid for every later call, whatever their size
+  // (OpenCV 4.6 then reads past its buffers and crashes). So it gets one on every call, zero:
+  // the previous call's output would be another region's flow.
+  cv::Mat flow = scratch(dis_flow_buf_, work.size(), CV_32FC2);
+  flow.setTo(cv::Scalar::all(0));
+  dis_->calc(c, p, flow);
   const int s = out.step;
   for (int r = 0; r < out.rows; ++r)
-    for (int c = 0; c < out.cols; ++c) {
-      const size_t i = size_t(r) * out.cols + c;
+    for (int col = 0; col < out.cols; ++col) {
+      const size_t i = size_t(r) * out.cols + col;
       if (!wanted_[i])
         continue;
       const cv::Point2f f =
-          dense_.at<cv::Point2f>(out.region.y + r * s - work.y, out.region.x + c * s - work.x);
+          flow.at<cv::Point2f>(out.region.y + r * s - work.y, out.region.x + col * s - work.x);
+      if (!std::isfinite(f.x) || !std::isfinite(f.y))
+        continue;
       out.vectors[i] = -f;
       out.valid[i] = 1;
     }

@@ -43,6 +43,9 @@ struct FlowField {
   int cols = 0, rows = 0;
   std::vector<cv::Point2f> vectors;
   std::vector<std::uint8_t> valid;
+  // How it was measured: DIS falls back to block matching where the image is too small for its
+  // pyramid (see FlowEstimator::dis_fits).
+  FlowMethod method = FlowMethod::BlockMatching;
   // Samples measured (valid) in this field.
   int count_valid() const;
 };
@@ -62,6 +65,12 @@ public:
 
   const FlowParams &params() const { return params_; }
 
+  // Whether DIS (with this estimator's settings) measures an image of this size as given: its
+  // coarsest pyramid level, chosen from the size, must not be finer than its finest one, so that
+  // every level it works on holds whole patches. OpenCV refuses smaller images or switches the
+  // instance to other settings for good, and levels thinner than a patch come out as NaN.
+  bool dis_fits(cv::Size size) const;
+
 private:
   void block_matching(const cv::Mat &prev, const cv::Mat &cur, FlowField &out);
   void dis(const cv::Mat &prev, const cv::Mat &cur, FlowField &out);
@@ -70,7 +79,11 @@ private:
 
   FlowParams params_;
   cv::Ptr<cv::DISOpticalFlow> dis_;
-  cv::Mat diff_, cost_, dense_, dis_cur_, dis_prev_;
+  cv::Mat diff_, cost_;
+  // Storage behind DIS's inputs and output, grown only when a region needs more.
+  cv::Mat dis_cur_buf_, dis_prev_buf_, dis_flow_buf_;
+  // Smallest sides DIS takes (dis_fits): the shorter side, and the longer one.
+  int dis_short_ = 0, dis_long_ = 0;
   std::vector<float> volume_;
   std::vector<std::uint8_t> wanted_;
 };
