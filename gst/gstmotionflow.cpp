@@ -86,6 +86,7 @@ struct GstMotionFlowPrivate {
   bool have_prev = false;
   bool warned_no_tracks = false;
   bool warned_no_mask = false;
+  bool warned_fallback = false;
   std::vector<locomotion::FlowField> fields;
   std::vector<GstLocoFlowField> meta_fields;
   GstBufferPool *pool = nullptr;
@@ -326,7 +327,7 @@ gst_motion_flow_stop (GstBaseTransform *trans)
 {
   GstMotionFlowPrivate *p = GST_MOTION_FLOW (trans)->priv;
   p->have_prev = false;
-  p->warned_no_tracks = p->warned_no_mask = false;
+  p->warned_no_tracks = p->warned_no_mask = p->warned_fallback = false;
   gst_motion_flow_release_pool (p);
   return TRUE;
 }
@@ -455,6 +456,13 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
         const cv::Rect box ((int)std::floor (t.x), (int)std::floor (t.y), (int)std::ceil (t.w),
             (int)std::ceil (t.h));
         p->estimator->compute (p->prev, gray, box, p->fields[i], mask, mask_scale);
+        if (p->fields[i].method != p->estimator->params ().method && !p->warned_fallback) {
+          GST_ELEMENT_WARNING (self, STREAM, FAILED,
+              ("motionflow measured some tracks by block matching instead of DIS."),
+              ("The frame (%dx%d) is too small for DIS's pyramid around track %u.", size.width,
+                  size.height, t.tracking_id));
+          p->warned_fallback = true;
+        }
         total += gst_loco_flow_field_data_size (p->fields[i].cols, p->fields[i].rows);
       }
       if (mask_map.memory)

@@ -1,12 +1,21 @@
-// motionflow in GstHarness: known motion of a textured square inside a track's box.
+// motionflow in GstHarness: known motion of a textured square inside a track's box; every method
+// on real footage.
 #include "loco_test_utils.hpp"
 
+#include <gst/app/gstappsink.h>
 #include <gst/check/gstharness.h>
 #include <gst/locomotion/locomotion.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <numeric>
 #include <string>
+#include <utility>
+#include <vector>
 
 using namespace loco_test;
 
@@ -245,4 +254,202 @@ TEST(MotionFlow, ShowFlowDrawsArrows)
   gst_buffer_unmap(b, &map);
   gst_buffer_unref(b);
   gst_harness_teardown(h);
+}
+
+// A frame thinner than DIS's patches: method=dis measures it by block matching, and says so once.
+TEST(MotionFlow, DisOnAFrameTooSmallFallsBackWithOneWarning)
+{
+  constexpr int w = 40, h = 7;
+  GstHarness *hn = gst_harness_new_parse("motionflow method=dis search-range=2 block-size=3");
+  GstBus *bus = gst_bus_new();
+  gst_element_set_bus(hn->element, bus);
+  gst_harness_set_src_caps_str(hn, caps_string("BGR", w, h).c_str());
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, w, h);
+  info.fps_n = 10;
+  cv::Mat tex(h, w + 4, CV_8UC3);
+  cv::theRNG().state = 5;
+  cv::randu(tex, 0, 256);
+  cv::GaussianBlur(tex, tex, cv::Size(0, 0), 0.8);
+  for (int i = 0; i < 3; ++i) {
+    // The texture moves right by one pixel a frame.
+    GstBuffer *in = buffer_from_bgr(tex(cv::Rect(3 - i, 0, w, h)).clone(), info, i);
+    GstLocoTrack t{};
+    t.tracking_id = 2;
+    t.status = GST_LOCO_TRACK_CONFIRMED;
+    t.w = w;
+    t.h = h;
+    gst_buffer_add_loco_track_meta(in, &t, 1);
+    GstBuffer *out = gst_harness_push_and_pull(hn, in);
+    ASSERT_NE(out, nullptr);
+    if (i > 0) {
+      GstLocoFlowMeta *fm = gst_buffer_get_loco_flow_meta(out);
+      ASSERT_NE(fm, nullptr);
+      ASSERT_EQ(fm->n_fields, 1u);
+      GstMapInfo map;
+      gst_buffer_map(fm->data, &map, GST_MAP_READ);
+      int right = 0;
+      for (guint r = 0; r < fm->fields[0].rows; ++r)
+        for (guint c = 0; c < fm->fields[0].cols; ++c) {
+          float dx, dy;
+          if (gst_loco_flow_field_get_vector(fm, &fm->fields[0], map.data, c, r, &dx, &dy))
+            right += std::abs(dx - 1) < 0.25f && std::abs(dy) < 0.25f;
+        }
+      gst_buffer_unmap(fm->data, &map);
+      EXPECT_GT(right, 10) << "frame " << i;
+    }
+    gst_buffer_unref(out);
+  }
+  // (Besides the one about the missing mask.)
+  int warnings = 0;
+  while (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING)) {
+    GError *err = nullptr;
+    gst_message_parse_warning(m, &err, nullptr);
+    warnings += std::string(err->message).find("block matching") != std::string::npos;
+    g_error_free(err);
+    gst_message_unref(m);
+  }
+  EXPECT_EQ(warnings, 1);
+  gst_element_set_bus(hn->element, nullptr);
+  gst_object_unref(bus);
+  gst_harness_teardown(hn);
+}
+
+namespace
+{
+
+// One track's flow in one frame of the footage.
+struct TrackFlow {
+  int valid = 0;
+  cv::Point2f mean;
+};
+
+// The first `frames` frames of vtest.avi (PETS 2009 S2.L1 view 1, 768 × 576, from Debian's
+// opencv-doc) through bgsub ! humantrack ! motionflow method=METHOD: each track's flow per
+// (frame, tracking id). Fails the test on a pipeline error or a vector that is not finite.
+std::map<std::pair<int, guint>, TrackFlow> flow_on_vtest(const char *method, int frames)
+{
+  std::map<std::pair<int, guint>, TrackFlow> out;
+  const char *src = std::getenv("LOCOMOTION_SOURCE_DIR");
+  const std::string launch =
+      "filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! decodebin ! "
+      "videoconvert ! bgsub ! humantrack camera=\"" +
+      std::string(src ? src : ".") +
+      "/examples/cameras/pets09-view001.yml\" framerate=7/1 ! motionflow method=" + method +
+      " ! appsink name=sink sync=false max-buffers=4";
+  GError *err = nullptr;
+  GstElement *pipe = gst_parse_launch(launch.c_str(), &err);
+  EXPECT_EQ(err, nullptr) << (err ? err->message : "");
+  if (err)
+    g_error_free(err);
+  if (!pipe)
+    return out;
+  GstElement *sink = gst_bin_get_by_name(GST_BIN(pipe), "sink");
+  gst_element_set_state(pipe, GST_STATE_PLAYING);
+  for (int n = 0; n < frames; ++n) {
+    GstSample *sample = gst_app_sink_pull_sample(GST_APP_SINK(sink));
+    if (!sample)
+      break;
+    GstBuffer *b = gst_sample_get_buffer(sample);
+    GstLocoFlowMeta *fm = gst_buffer_get_loco_flow_meta(b);
+    EXPECT_NE(fm, nullptr) << "frame " << n;
+    GstMapInfo map;
+    if (fm && fm->data && gst_buffer_map(fm->data, &map, GST_MAP_READ)) {
+      for (guint i = 0; i < fm->n_fields; ++i) {
+        const GstLocoFlowField *f = &fm->fields[i];
+        TrackFlow &tf = out[{n, f->tracking_id}];
+        cv::Point2f sum(0, 0);
+        for (guint r = 0; r < f->rows; ++r)
+          for (guint c = 0; c < f->cols; ++c) {
+            float dx, dy;
+            if (!gst_loco_flow_field_get_vector(fm, f, map.data, c, r, &dx, &dy))
+              continue;
+            EXPECT_TRUE(std::isfinite(dx) && std::isfinite(dy)) << method << " frame " << n;
+            sum += cv::Point2f(dx, dy);
+            ++tf.valid;
+          }
+        if (tf.valid)
+          tf.mean = sum / tf.valid;
+      }
+      gst_buffer_unmap(fm->data, &map);
+    }
+    gst_sample_unref(sample);
+  }
+  GstBus *bus = gst_element_get_bus(pipe);
+  if (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
+    GError *e = nullptr;
+    gst_message_parse_error(m, &e, nullptr);
+    ADD_FAILURE() << method << ": " << e->message;
+    g_error_free(e);
+    gst_message_unref(m);
+  }
+  gst_object_unref(bus);
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_object_unref(sink);
+  gst_object_unref(pipe);
+  return out;
+}
+
+// Correlation of two series.
+double correlation(const std::vector<double> &a, const std::vector<double> &b)
+{
+  const double ma = std::accumulate(a.begin(), a.end(), 0.0) / a.size();
+  const double mb = std::accumulate(b.begin(), b.end(), 0.0) / b.size();
+  double ab = 0, aa = 0, bb = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ab += (a[i] - ma) * (b[i] - mb);
+    aa += (a[i] - ma) * (a[i] - ma);
+    bb += (b[i] - mb) * (b[i] - mb);
+  }
+  return ab / std::sqrt(aa * bb);
+}
+
+double median(std::vector<double> v)
+{
+  std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+  return v[v.size() / 2];
+}
+
+} // namespace
+
+// Every method of motionflow (read from the element, so a new one is tested too) on the first
+// 8 s of vtest.avi: the people walking there are measured in every frame they are tracked, and
+// each method agrees with block matching (the paper's) on how each person moves (their mean
+// flow, about 3.6 px a frame).
+TEST(MotionFlow, EveryMethodOnRealFootage)
+{
+  constexpr int kFrames = 80;
+  const auto reference = flow_on_vtest("block-matching", kFrames);
+  int measured = 0;
+  for (const auto &[key, tf] : reference)
+    measured += tf.valid > 0;
+  ASSERT_GT(measured, 150) << "track-frames with flow";
+
+  GstElement *e = gst_element_factory_make("motionflow", nullptr);
+  ASSERT_NE(e, nullptr);
+  GParamSpec *spec = g_object_class_find_property(G_OBJECT_GET_CLASS(e), "method");
+  GEnumClass *methods = G_ENUM_CLASS(g_type_class_ref(spec->value_type));
+  for (guint m = 0; m < methods->n_values; ++m) {
+    const char *method = methods->values[m].value_nick;
+    const auto flow = flow_on_vtest(method, kFrames);
+    EXPECT_EQ(flow.size(), reference.size()) << method << ": the same tracks";
+    std::vector<double> diff, speed, dx, ref_dx;
+    int with_flow = 0;
+    for (const auto &[key, tf] : flow) {
+      with_flow += tf.valid > 0;
+      const auto ref = reference.find(key);
+      if (tf.valid <= 20 || ref == reference.end() || ref->second.valid <= 20)
+        continue;
+      diff.push_back(cv::norm(tf.mean - ref->second.mean));
+      speed.push_back(cv::norm(ref->second.mean));
+      dx.push_back(tf.mean.x);
+      ref_dx.push_back(ref->second.mean.x);
+    }
+    EXPECT_GE(with_flow, measured * 9 / 10) << method;
+    ASSERT_GT(diff.size(), 100u) << method;
+    EXPECT_LT(median(diff), 0.25 * median(speed)) << method << ": median difference (px)";
+    EXPECT_GT(correlation(dx, ref_dx), 0.8) << method << ": horizontal mean flow";
+  }
+  g_type_class_unref(methods);
+  gst_object_unref(e);
 }
