@@ -47,6 +47,8 @@ config_inc = include_directories('.')
 subdir('src')
 install_data('data/locomotion-model.json',
   install_dir : join_paths(get_option('datadir'), 'gst-locomotion'))
+# The CMU clips the default model and the scene generator's default people are made of.
+install_subdir('data/mocap', install_dir : join_paths(get_option('datadir'), 'gst-locomotion'))
 subdir('gst-libs/gst/locomotion')
 subdir('gst')
 subdir('tools')

@@ -3,8 +3,8 @@
 # each took. Usage: bench/render-scenes.sh [BUILD_DIR] [OUT_DIR]
 #   BUILD_DIR  meson build folder holding tools/locomotion-scene (default: build)
 #   OUT_DIR    where the videos go, one folder per scene (default: BUILD_DIR/bench-scenes)
-# The motion capture comes from $LOCOMOTION_SHARED_DIR/mocap (default: ../shared next to the
-# source tree). Generated videos are not committed: they regenerate from the scene files.
+# The motion capture comes from data/mocap (the shipped CMU clips) and $LOCOMOTION_SHARED_DIR/mocap
+# (default: ../shared next to the source tree: the Xia and SFU clips some scenes use). Generated videos are not committed: they regenerate from the scene files.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 source_dir=$(dirname "$here")
@@ -17,6 +17,8 @@ if [ ! -x "$tool" ]; then
 fi
 : "${LOCOMOTION_SHARED_DIR:=$(dirname "$source_dir")/shared}"
 export LOCOMOTION_SHARED_DIR
+: "${LOCOMOTION_MOCAP_PATH:=$source_dir/data/mocap}"
+export LOCOMOTION_MOCAP_PATH
 status=0
 for scene in "$here"/scenes/*.json; do
   name=$(basename "$scene" .json)

@@ -9,5 +9,7 @@ build=${1:-"$source_dir/build"}
 out=${2:-"$build/bench-scenes"}
 : "${LOCOMOTION_SHARED_DIR:=$(dirname "$source_dir")/shared}"
 export LOCOMOTION_SHARED_DIR
+: "${LOCOMOTION_MOCAP_PATH:=$source_dir/data/mocap}"
+export LOCOMOTION_MOCAP_PATH
 export GST_PLUGIN_PATH="$build/gst${GST_PLUGIN_PATH:+:$GST_PLUGIN_PATH}"
 exec "$build/bench/locomotion-track-bench" "$out" "$here"/scenes/*.json

@@ -12,7 +12,8 @@ mkdir -p "$out"
 input=/usr/share/doc/opencv-doc/examples/data/vtest.avi
 [ -f "$input" ] || { echo "demo: $input is missing: install Debian's opencv-doc package" >&2; exit 1; }
 export GST_PLUGIN_PATH="$PWD/$build/gst${GST_PLUGIN_PATH:+:$GST_PLUGIN_PATH}"
-export LOCOMOTION_SHARED_DIR="${LOCOMOTION_SHARED_DIR:-$(cd .. && pwd)/shared}"
+# The generated scene's people are the CMU clips shipped in data/mocap.
+export LOCOMOTION_MOCAP_PATH="${LOCOMOTION_MOCAP_PATH:-$PWD/data/mocap}"
 
 # The whole chain on one video: annotated MP4, JSON Lines (streaming and offline), one BVH per
 # person, and the state timeline of the offline decoding as PNG.
@@ -36,8 +37,6 @@ run_chain vtest "$input" examples/cameras/pets09-view001.yml "framerate=7/1"
   -o "$out/vtest/timeline.png"
 
 echo "demo: 2/2 a generated walk -> stand -> run scene, with its ground truth"
-[ -d "$LOCOMOTION_SHARED_DIR/mocap" ] || {
-  echo "demo: no motion capture at $LOCOMOTION_SHARED_DIR/mocap: set LOCOMOTION_SHARED_DIR" >&2; exit 1; }
 scene="$out/walk-stand-run"
 "$build/tools/locomotion-scene" render bench/tuning/transitions_tune.json -o "$scene" >/dev/null
 run_chain walk-stand-run "$scene/video.avi" "$scene/camera.yml" ""

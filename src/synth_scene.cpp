@@ -163,16 +163,30 @@ Camera read_camera(const json &root, const std::string &base, const Where &w)
   }
 }
 
-std::string mocap_dir(const json &root, const std::string &base, const Where &w)
+// The folders clips are looked up in, in order: the scene's own "mocap_dir", else
+// $LOCOMOTION_MOCAP_PATH (colon-separated) and then $LOCOMOTION_SHARED_DIR/mocap (development
+// data beside the checkout).
+std::vector<std::string> mocap_dirs(const json &root, const std::string &base, const Where &w)
 {
   if (root.contains("mocap_dir"))
-    return resolve(base, text(root, "mocap_dir", w));
+    return {resolve(base, text(root, "mocap_dir", w))};
+  std::vector<std::string> dirs;
+  if (const char *path = std::getenv("LOCOMOTION_MOCAP_PATH")) {
+    std::string rest = path;
+    for (size_t colon; !rest.empty();
+         rest = colon == std::string::npos ? "" : rest.substr(colon + 1)) {
+      colon = rest.find(':');
+      const std::string dir = rest.substr(0, colon);
+      if (!dir.empty())
+        dirs.push_back(dir);
+    }
+  }
   if (const char *shared = std::getenv("LOCOMOTION_SHARED_DIR"))
-    return (fs::path(shared) / "mocap").string();
-  return {};
+    dirs.push_back((fs::path(shared) / "mocap").string());
+  return dirs;
 }
 
-SceneSegment read_segment(const json &s, const Where &w, const std::string &mocap)
+SceneSegment read_segment(const json &s, const Where &w, const std::vector<std::string> &mocap)
 {
   check_keys(s, w,
              {"mode", "clip", "duration", "speed_scale", "heading", "heading_deg", "waypoints"});
@@ -200,13 +214,24 @@ SceneSegment read_segment(const json &s, const Where &w, const std::string &moca
     w.fail("a stand segment cannot turn or follow waypoints (people do not slide on the spot); "
            "give the heading to the segment before or after it");
   std::string clip = s.contains("clip") ? text(s, "clip", w) : default_clip(seg.mode);
-  if (!fs::path(clip).is_absolute() && mocap.empty())
+  if (fs::path(clip).is_absolute()) {
+    seg.clip_path = clip;
+    if (!fs::exists(seg.clip_path))
+      w.at("clip").fail("BVH clip " + seg.clip_path + " does not exist");
+    return seg;
+  }
+  if (mocap.empty())
     w.fail("clip \"" + clip +
-           "\" is relative to the mocap directory, which is unknown: set "
-           "\"mocap_dir\" in the scene or the LOCOMOTION_SHARED_DIR environment variable");
-  seg.clip_path = resolve(mocap, clip);
-  if (!fs::exists(seg.clip_path))
-    w.at("clip").fail("BVH clip " + seg.clip_path + " does not exist");
+           "\" is relative to the mocap folders, which are unknown: set \"mocap_dir\" in the "
+           "scene or LOCOMOTION_MOCAP_PATH (e.g. the repository's data/mocap)");
+  std::string searched;
+  for (const std::string &dir : mocap) {
+    seg.clip_path = resolve(dir, clip);
+    if (fs::exists(seg.clip_path))
+      return seg;
+    searched += (searched.empty() ? "" : ", ") + dir;
+  }
+  w.at("clip").fail("BVH clip " + clip + " is in none of the mocap folders (" + searched + ")");
   return seg;
 }
 
@@ -225,7 +250,7 @@ Clothing read_clothing(const json &c, const Where &w)
   return out;
 }
 
-ScenePerson read_person(const json &p, const Where &w, const std::string &mocap)
+ScenePerson read_person(const json &p, const Where &w, const std::vector<std::string> &mocap)
 {
   check_keys(
       p, w,
@@ -334,7 +359,7 @@ Scene parse_scene(const std::string &json_text, const std::string &base_dir,
 
   if (!root.contains("people") || !root["people"].is_array())
     w.at("people").fail("must be a list of people (it may be empty)");
-  const std::string mocap = mocap_dir(root, base_dir, w);
+  const std::vector<std::string> mocap = mocap_dirs(root, base_dir, w);
   std::set<int> ids;
   for (size_t i = 0; i < root["people"].size(); ++i) {
     ScenePerson p = read_person(root["people"][i], w.at("people").at(i), mocap);

@@ -4,6 +4,9 @@ shared_dir = join_paths(meson.project_source_root(), '..', 'shared')
 test_env = environment()
 test_env.set('LOCOMOTION_SHARED_DIR', shared_dir)
 test_env.set('LOCOMOTION_SOURCE_DIR', meson.project_source_root())
+# Clips: the shipped CMU ones; the scene loader then tries $LOCOMOTION_SHARED_DIR/mocap, the
+# development data beside the checkout (Xia, SFU), where it is there.
+test_env.set('LOCOMOTION_MOCAP_PATH', join_paths(meson.project_source_root(), 'data', 'mocap'))
 test_env.set('LOCOMOTION_BUILD_DIR', meson.project_build_root())
 test_env.set('GST_PLUGIN_PATH', join_paths(meson.project_build_root(), 'gst'))
 test_env.set('GST_REGISTRY', join_paths(meson.project_build_root(), 'tests', 'registry.bin'))

@@ -1,8 +1,10 @@
 // locomotion-scene: renders a scene file into a video with its camera file and ground truth.
+#include "config.h"
 #include "locomotion/synth_scene.hpp"
 #include "locomotion/synth_writer.hpp"
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <exception>
 #include <sstream>
@@ -24,7 +26,9 @@ const char *const kUsage =
     "      (one ground-truth line per frame).\n"
     "      --masks  also OUTDIR/masks/NNNNNN.png: the track id of each pixel, 0 background\n"
     "      --png    also OUTDIR/frame-NNNNNN.png for the listed frames (from 0)\n"
-    "      Clips are found in the scene's \"mocap_dir\" or $LOCOMOTION_SHARED_DIR/mocap.\n";
+    "      Clips are found in the scene's \"mocap_dir\", else in the folders of\n"
+    "      $LOCOMOTION_MOCAP_PATH (colon-separated; default: the CMU clips shipped with\n"
+    "      gst-locomotion), then in $LOCOMOTION_SHARED_DIR/mocap.\n";
 
 int usage_error(const std::string &msg)
 {
@@ -56,6 +60,10 @@ int main(int argc, char **argv)
   }
   if (argc < 2)
     return usage_error("missing command");
+  // The shipped clips (the source tree's when run from the build tree, else the installed ones).
+  if (!std::getenv("LOCOMOTION_MOCAP_PATH"))
+    setenv("LOCOMOTION_MOCAP_PATH", LOCOMOTION_SOURCE_DATADIR "/mocap:" LOCOMOTION_DATADIR "/mocap",
+           0);
   if (std::strcmp(argv[1], "render") != 0)
     return usage_error(std::string("unknown command \"") + argv[1] + "\"");
   std::string scene_path, outdir;

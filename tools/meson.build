@@ -4,6 +4,7 @@ executable('locomotion-model', 'locomotion-model.cpp',
   install : true)
 
 locomotion_scene = executable('locomotion-scene', 'locomotion-scene.cpp',
+  include_directories : config_inc,
   dependencies : [locomotion_core_dep],
   install : true)
 

@@ -5,7 +5,8 @@
 //             simple form {"focal_length_px", "camera_height_m", "tilt_deg", "roll_deg"?,
 //             "pan_deg"?} with "resolution": [w, h]
 //   "fps" (25), "duration" (s, required), "seed" (1), "blend_s" (0.3), "max_turn_rate_deg" (90),
-//   "mocap_dir" (else $LOCOMOTION_SHARED_DIR/mocap), "comment"
+//   "mocap_dir" (else the folders of $LOCOMOTION_MOCAP_PATH, then $LOCOMOTION_SHARED_DIR/mocap),
+//   "comment"
 //   "background": {"image": "bg.png"} or {"tile_m": 1.0} (procedural; the default)
 //   "degradations": {"noise_sigma", "blur_sigma", "jpeg_quality", "flicker", "jitter_px"}
 //   "light": {"direction": [x, y, z], "shadow_strength", "shadow_blur_m"}
@@ -106,7 +107,8 @@ const char *default_clip(Mode mode);
 
 // Reads a scene file (JSON). Relative camera, background and clip paths resolve against the
 // scene file's folder (camera, background) and the mocap directory (clips): the scene's
-// "mocap_dir" key (relative to the scene file) or else $LOCOMOTION_SHARED_DIR/mocap. Throws
+// "mocap_dir" key (relative to the scene file), or else the first of the colon-separated folders
+// of $LOCOMOTION_MOCAP_PATH and then $LOCOMOTION_SHARED_DIR/mocap that holds the clip. Throws
 // std::runtime_error naming the file and the key that is wrong.
 Scene load_scene(const std::string &path);
 

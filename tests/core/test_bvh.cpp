@@ -1,6 +1,8 @@
 // BVH reader and forward kinematics: hand-computed skeletons, malformed files, the real clips.
 #include "locomotion/bvh.hpp"
 
+#include "../common/test_data.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -81,12 +83,6 @@ std::string person_bvh(double scale, bool y_up, bool generic_names = false)
          v(0, 0, 0.2) + "\n   }\n  }\n }\n}\nMOTION\nFrames: 2\nFrame Time: 0.01\n" +
          v(0, 0, 0.98) + " 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n" + v(0.01, 0, 0.98) +
          " 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0 0\n";
-}
-
-std::string shared_dir()
-{
-  const char *d = std::getenv("LOCOMOTION_SHARED_DIR");
-  return d ? d : "";
 }
 
 } // namespace
@@ -266,33 +262,48 @@ TEST(Bvh, MissingFileNamesThePath)
 
 TEST(Bvh, ReadsEveryRealClip)
 {
-  const std::string dir = shared_dir();
-  if (dir.empty() || !std::filesystem::exists(dir + "/mocap"))
-    GTEST_SKIP() << "LOCOMOTION_SHARED_DIR/mocap not found; run through meson test";
-  int files = 0;
-  for (const auto &entry : std::filesystem::recursive_directory_iterator(dir + "/mocap")) {
-    if (entry.path().extension() != ".bvh")
-      continue;
-    ++files;
-    const std::string set = entry.path().parent_path().filename().string();
-    BvhClip c = read_bvh(entry.path().string());
-    SCOPED_TRACE(entry.path().string());
-    // All three sets are Y-up; SFU is in inches, CMU and Xia in the CMU unit.
-    EXPECT_EQ(c.up, Axis::PosY);
-    EXPECT_NEAR(c.metres_per_unit, set == "sfu" ? 0.0254 : 0.0254 / 0.45, 1e-9);
-    EXPECT_GT(c.extent_m, 1.3);
-    EXPECT_LT(c.extent_m, 2.0);
-    EXPECT_GT(c.frame_count(), 50);
-    // Upright in the world frame: the root is above the ground and the head above the root at every
-    // frame (131_01 bows deeply: hips down to 0.5 m, head only 0.27 m above them).
-    const int head = c.find("Head");
-    ASSERT_GE(head, 0);
-    for (int i = 0; i < c.frame_count(); i += 10) {
-      auto p = world_positions(c, i);
-      EXPECT_GT(p[0].z(), 0.4);
-      EXPECT_LT(p[0].z(), 1.2);
-      EXPECT_GT(p[size_t(head)].z(), p[0].z() + 0.2);
+  // The shipped CMU clips, and the development data beside the checkout where it is there.
+  std::vector<std::string> dirs;
+  if (!loco_test_data::mocap_dir().empty())
+    dirs.push_back(loco_test_data::mocap_dir());
+  const std::string dev = loco_test_data::shared_mocap_dir();
+  if (!dev.empty())
+    dirs.push_back(dev);
+  else
+    std::printf("note: LOCOMOTION_SHARED_DIR/mocap is not there: the Xia and SFU clips (not "
+                "shipped) were not read\n");
+  if (dirs.empty())
+    GTEST_SKIP() << "no motion capture found: run through meson test";
+  int files = 0, listed = 0;
+  for (const std::string &dir : dirs)
+    for (const auto &entry : std::filesystem::recursive_directory_iterator(dir))
+      listed += entry.path().extension() == ".bvh";
+  for (const std::string &dir : dirs)
+    for (const auto &entry : std::filesystem::recursive_directory_iterator(dir)) {
+      if (entry.path().extension() != ".bvh")
+        continue;
+      ++files;
+      const std::string set = entry.path().parent_path().filename().string();
+      BvhClip c = read_bvh(entry.path().string());
+      SCOPED_TRACE(entry.path().string());
+      // All three sets are Y-up; SFU is in inches, CMU and Xia in the CMU unit.
+      EXPECT_EQ(c.up, Axis::PosY);
+      EXPECT_NEAR(c.metres_per_unit, set == "sfu" ? 0.0254 : 0.0254 / 0.45, 1e-9);
+      EXPECT_GT(c.extent_m, 1.3);
+      EXPECT_LT(c.extent_m, 2.0);
+      EXPECT_GT(c.frame_count(), 50);
+      // Upright in the world frame: the root is above the ground and the head above the root at
+      // every frame (131_01 bows deeply: hips down to 0.5 m, head only 0.27 m above them).
+      const int head = c.find("Head");
+      ASSERT_GE(head, 0);
+      for (int i = 0; i < c.frame_count(); i += 10) {
+        auto p = world_positions(c, i);
+        EXPECT_GT(p[0].z(), 0.4);
+        EXPECT_LT(p[0].z(), 1.2);
+        EXPECT_GT(p[size_t(head)].z(), p[0].z() + 0.2);
+      }
     }
-  }
-  EXPECT_EQ(files, 13);
+  // Every clip in the folders, however many they hold.
+  EXPECT_EQ(files, listed);
+  EXPECT_GE(files, 14) << "the 14 shipped CMU clips at least";
 }

@@ -1,6 +1,8 @@
 // Gait cycles: a synthetic walker with known period and speed, then the real clips.
 #include "locomotion/cycles.hpp"
 
+#include "../common/test_data.hpp"
+
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -87,32 +89,48 @@ std::string synthetic_walker(double period, double speed, double heading_deg, do
   return s.str();
 }
 
-std::string mocap_dir()
-{
-  const char *d = std::getenv("LOCOMOTION_SHARED_DIR");
-  std::string dir = d ? std::string(d) + "/mocap" : "";
-  return !dir.empty() && std::filesystem::exists(dir) ? dir : "";
-}
-
+// The shipped clips (data/mocap); the skip says why when not run through meson test.
 #define REQUIRE_MOCAP()                                                                            \
-  const std::string mocap = mocap_dir();                                                           \
+  const std::string mocap = loco_test_data::mocap_dir();                                           \
   if (mocap.empty())                                                                               \
-  GTEST_SKIP() << "LOCOMOTION_SHARED_DIR/mocap not found; run through meson test"
+  GTEST_SKIP() << "LOCOMOTION_SOURCE_DIR/data/mocap not found; run through meson test"
 
 struct ClipCase {
-  const char *file;
+  std::string file; // full path
   bool run;
 };
 
-// The plain walks and runs of every set (the Xia runs are stylised: angry, depressed, old).
-const std::vector<ClipCase> &plain_clips()
+// The plain walks and runs: every shipped CMU walk and run clip, and those of the development data
+// beside the checkout when it is there (the Xia runs are stylised: angry, depressed, old).
+std::vector<ClipCase> plain_clips()
 {
-  static const std::vector<ClipCase> clips = {
-      {"cmu/07_01_walk.bvh", false},     {"cmu/09_11_run.bvh", true},
-      {"xia/neutral_01_000.bvh", false}, {"xia/sexy_01_000.bvh", false},
-      {"xia/sexy_01_001.bvh", false},    {"xia/strutting_01_000.bvh", false},
-      {"xia/angry_13_000.bvh", true},    {"xia/depressed_13_000.bvh", true},
-      {"xia/old_13_000.bvh", true},      {"sfu/0005_Walking001.bvh", false}};
+  std::vector<ClipCase> clips;
+  const std::string cmu = loco_test_data::cmu_dir();
+  for (const auto &entry : std::filesystem::directory_iterator(cmu)) {
+    const std::string name = entry.path().filename().string();
+    const bool walk = name.find("_walk.bvh") != std::string::npos &&
+                      name.find("start_walk_stop") == std::string::npos;
+    const bool run = name.find("_run.bvh") != std::string::npos;
+    if (walk || run)
+      clips.push_back({entry.path().string(), run});
+  }
+  std::sort(clips.begin(), clips.end(),
+            [](const ClipCase &a, const ClipCase &b) { return a.file < b.file; });
+  const std::string dev = loco_test_data::shared_mocap_dir();
+  if (dev.empty()) {
+    std::printf("note: LOCOMOTION_SHARED_DIR/mocap is not there: the Xia and SFU clips (not "
+                "shipped) were not checked\n");
+    return clips;
+  }
+  for (const ClipCase &c : std::initializer_list<ClipCase>{{"xia/neutral_01_000.bvh", false},
+                                                           {"xia/sexy_01_000.bvh", false},
+                                                           {"xia/sexy_01_001.bvh", false},
+                                                           {"xia/strutting_01_000.bvh", false},
+                                                           {"xia/angry_13_000.bvh", true},
+                                                           {"xia/depressed_13_000.bvh", true},
+                                                           {"xia/old_13_000.bvh", true},
+                                                           {"sfu/0005_Walking001.bvh", false}})
+    clips.push_back({dev + "/" + c.file, c.run});
   return clips;
 }
 
@@ -192,20 +210,21 @@ TEST(Cycles, RealClipsHavePlausibleCycles)
   std::map<std::string, std::pair<std::vector<double>, std::vector<double>>> set_speeds;
   for (const auto &cc : plain_clips()) {
     SCOPED_TRACE(cc.file);
-    BvhClip clip = read_bvh(mocap + "/" + cc.file);
+    BvhClip clip = read_bvh(cc.file);
     BodyTrack tr = body_track(clip);
     EXPECT_GE(tr.stature_m, 1.5);
     EXPECT_LE(tr.stature_m, 2.0);
     // Feet near the ground in the world frame: the lowest foot joint's 5th percentile.
     EXPECT_NEAR(tr.floor_z + CycleParams().foot_joint_clearance_m, 0.0, 0.08);
     std::vector<Cycle> cycles = extract_cycles(clip);
-    if (std::string(cc.file) == "xia/angry_13_000.bvh") {
+    const std::filesystem::path path(cc.file);
+    const std::string set = path.parent_path().filename().string();
+    if (set == "xia" && path.filename() == "angry_13_000.bvh") {
       // 1.16 s long with leg crossings only at 0.38 s and 0.85 s: no complete cycle.
       EXPECT_TRUE(cycles.empty());
       continue;
     }
     ASSERT_FALSE(cycles.empty());
-    std::string set = std::string(cc.file).substr(0, 3);
     for (const Cycle &c : cycles) {
       if (cc.run) {
         // The CMU run is a real run; the Xia "runs" are stylised jogs at walking cadence.
@@ -234,7 +253,8 @@ TEST(Cycles, RealClipsHavePlausibleCycles)
     EXPECT_GT(mean(speeds.second), mean(speeds.first)) << set << ": runs faster than walks";
   }
   EXPECT_EQ(set_speeds.count("cmu"), 1u);
-  EXPECT_EQ(set_speeds.count("xia"), 1u);
+  if (!loco_test_data::shared_mocap_dir().empty())
+    EXPECT_EQ(set_speeds.count("xia"), 1u);
 }
 
 TEST(Cycles, AverageWalkKneeHasStanceAndSwingPeaksAndHipOneExtremum)
@@ -246,7 +266,7 @@ TEST(Cycles, AverageWalkKneeHasStanceAndSwingPeaksAndHipOneExtremum)
   for (const auto &cc : plain_clips()) {
     if (cc.run)
       continue;
-    for (const Cycle &c : extract_cycles(read_bvh(mocap + "/" + cc.file))) {
+    for (const Cycle &c : extract_cycles(read_bvh(cc.file))) {
       for (int s = 0; s < n; ++s) {
         const Pose &p = c.poses[size_t(s)];
         knee[size_t(s)] += knee_flexion(p, false);
@@ -288,7 +308,8 @@ TEST(Cycles, AverageWalkKneeHasStanceAndSwingPeaksAndHipOneExtremum)
 TEST(Cycles, StartWalkStopClipsHaveStandingAndWalkingParts)
 {
   REQUIRE_MOCAP();
-  for (const char *file : {"cmu/131_01_start_walk_stop.bvh", "cmu/131_02_start_walk_stop.bvh"}) {
+  for (const std::string file :
+       {"cmu/131_01_start_walk_stop.bvh", "cmu/131_02_start_walk_stop.bvh"}) {
     SCOPED_TRACE(file);
     BvhClip clip = read_bvh(mocap + "/" + file);
     BodyTrack tr = body_track(clip);

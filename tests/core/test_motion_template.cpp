@@ -2,6 +2,7 @@
 // hand-computed flows, the distance's edge cases, rendered templates against the projected joint
 // motion, and template matching on rendered scenes against their ground truth.
 #include "locomotion/motion_template.hpp"
+#include "../common/test_data.hpp"
 #include "locomotion/flow.hpp"
 #include "locomotion/synth_scene.hpp"
 #include "locomotion/synth_truth.hpp"
@@ -362,9 +363,7 @@ const char *const kApproachScene = R"({
 TEST(MotionTemplates, BestTemplateFollowsTheTruePhaseOfARenderedWalk)
 {
   REQUIRE_MODEL(model);
-  const char *shared = std::getenv("LOCOMOTION_SHARED_DIR");
-  if (!shared || !fs::exists(fs::path(shared) / "mocap" / "cmu"))
-    GTEST_SKIP() << "LOCOMOTION_SHARED_DIR (with mocap/cmu) not set; run through meson test";
+  REQUIRE_MOCAP();
   const Scene scene = parse_scene(kApproachScene, ".", "approach scene");
   const fs::path out =
       fs::temp_directory_path() / ("motion-template-test-" + std::to_string(::getpid()));

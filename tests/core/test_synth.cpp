@@ -1,6 +1,7 @@
 // Scene generator: scene files, motion from mocap, rendering and ground truth, checked against
 // geometry (camera projection) and the physics of gait (phase origin, feet on the ground).
 #include "locomotion/cycles.hpp"
+#include "../common/test_data.hpp"
 #include "locomotion/synth_frame.hpp"
 #include "locomotion/synth_motion.hpp"
 #include "locomotion/synth_scene.hpp"
@@ -30,9 +31,8 @@ namespace
 // Scene files live in the source tree and need the shared mocap; both come from meson test.
 bool have_data(std::string &scenes)
 {
-  const char *shared = std::getenv("LOCOMOTION_SHARED_DIR");
   const char *source = std::getenv("LOCOMOTION_SOURCE_DIR");
-  if (!shared || !source || !fs::exists(fs::path(shared) / "mocap" / "cmu"))
+  if (!source || loco_test_data::mocap_dir().empty())
     return false;
   scenes = (fs::path(source) / "tests" / "scenes").string();
   return true;
@@ -41,8 +41,8 @@ bool have_data(std::string &scenes)
 #define REQUIRE_DATA(dir)                                                                          \
   std::string dir;                                                                                 \
   if (!have_data(dir))                                                                             \
-  GTEST_SKIP() << "LOCOMOTION_SHARED_DIR (with mocap/cmu) and LOCOMOTION_SOURCE_DIR must be set; " \
-                  "run through meson test"
+  GTEST_SKIP() << "LOCOMOTION_SOURCE_DIR (with data/mocap/cmu) must be set; run through meson "    \
+                  "test"
 
 std::vector<RenderedFrame> render_all(const SceneRenderer &r)
 {
@@ -100,8 +100,7 @@ TEST(SynthScene, RejectsBadScenesWithClearMessages)
 TEST(SynthMotion, ClipLoopIsSeamlessAndMeasuresTheClip)
 {
   REQUIRE_DATA(scenes);
-  const std::string clip =
-      std::string(std::getenv("LOCOMOTION_SHARED_DIR")) + "/mocap/cmu/07_01_walk.bvh";
+  const std::string clip = loco_test_data::cmu_dir() + "/07_01_walk.bvh";
   ClipLoop loop(clip, Mode::Walk);
   ASSERT_GE(loop.cycles(), 1);
   // The loop's cadence is the clip's own: its cycles as the cycles module measures them.
@@ -380,9 +379,7 @@ TEST(SceneTool, UsageErrorsExitWith2)
 TEST(SynthMotion, StandingLoopIsSeamlessAndStill)
 {
   REQUIRE_DATA(scenes);
-  ClipLoop loop(std::string(std::getenv("LOCOMOTION_SHARED_DIR")) + "/mocap/" +
-                    default_clip(Mode::Stand),
-                Mode::Stand);
+  ClipLoop loop(loco_test_data::mocap_dir() + "/" + default_clip(Mode::Stand), Mode::Stand);
   EXPECT_EQ(loop.cycles(), 0);
   EXPECT_EQ(loop.speed(), 0.0);
   EXPECT_EQ(loop.distance(100.0), 0.0);

@@ -4,10 +4,6 @@
 # Usage: test-loco-print.sh LOCO_PRINT LOCOMOTION_SCENE SCENE.json OUT_DIR
 set -eu
 print=$1 scene_tool=$2 scene=$3 out=$4
-if [ ! -d "${LOCOMOTION_SHARED_DIR:-}/mocap/cmu" ]; then
-  echo "SKIP: ../shared/mocap is not there, the scene cannot be rendered"
-  exit 77
-fi
 rm -rf "$out" && mkdir -p "$out"
 "$scene_tool" render "$scene" -o "$out" > /dev/null
 # No terminal colours in GStreamer's log lines: they end up in meson's XML report.

@@ -1,5 +1,6 @@
 // The chain bgsub ! humantrack ! motionflow on rendered scenes, scored against their truth.
 #include "loco_test_utils.hpp"
+#include "../common/test_data.hpp"
 
 #include <gst/gst.h>
 #include <gtest/gtest.h>
@@ -31,8 +32,7 @@ std::string env(const char *name)
 std::optional<locomotion::Scene> render(const std::string &scene_file, const std::string &name,
                                         fs::path &dir, cv::Size size = {})
 {
-  const std::string shared = env("LOCOMOTION_SHARED_DIR");
-  if (shared.empty() || !fs::exists(shared + "/mocap/cmu"))
+  if (loco_test_data::mocap_dir().empty())
     return std::nullopt;
   const std::string build = env("LOCOMOTION_BUILD_DIR");
   dir = (build.empty() ? fs::temp_directory_path() : fs::path(build)) / "tests" / name;
@@ -80,7 +80,7 @@ TEST(Pipeline, WalkStandRunSceneIsTrackedThroughout)
   fs::path dir;
   const auto scene = render("tests/scenes/walk_stand_run.json", "scene-walk-stand-run", dir);
   if (!scene)
-    GTEST_SKIP() << "../shared/mocap is not there: the scene cannot be rendered";
+    GTEST_SKIP() << "LOCOMOTION_SOURCE_DIR (with data/mocap) is not set: run through meson test";
   // Scored from the second second on (the background model needs its first frames).
   const Scored r = run_and_score(dir, 1.0, scene->fps);
   const locomotion::TrackingScores &s = r.all;
@@ -113,7 +113,7 @@ TEST(Pipeline, PersonStandingAMinuteStaysTracked)
   fs::path dir;
   const auto scene = render("bench/scenes/standing_60s_640.json", "scene-standing-60s", dir);
   if (!scene)
-    GTEST_SKIP() << "../shared/mocap is not there: the scene cannot be rendered";
+    GTEST_SKIP() << "LOCOMOTION_SOURCE_DIR (with data/mocap) is not set: run through meson test";
   const Scored r = run_and_score(dir, 1.5, scene->fps);
   const locomotion::TrackingScores &s = r.all;
   ASSERT_GT(s.truths, 600);
