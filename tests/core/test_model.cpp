@@ -1,15 +1,19 @@
 // The locomotion model: rotation averaging, the committed default model's physics, its file
-// format and errors, and that it rebuilds from ../shared/mocap/cmu.
+// format and errors, and that it rebuilds from the shipped CMU clips (data/mocap/cmu).
 #include "locomotion/model.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include <gtest/gtest.h>
 
+#include "../common/test_data.hpp"
+
+#include <algorithm>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 using namespace locomotion;
@@ -151,7 +155,8 @@ TEST(Model, DefaultModelHasPlausibleGait)
   }
   EXPECT_NE(model.attribution().find("mocap.cs.cmu.edu"), std::string::npos);
   EXPECT_NE(model.attribution().find("NSF EIA-0196217"), std::string::npos);
-  ASSERT_EQ(model.sources().size(), 3u);
+  // A stand clip and several walks and runs (DefaultModelAveragesEveryShippedWalkAndRun).
+  EXPECT_GT(model.sources().size(), 3u);
 }
 
 TEST(Model, PosesStandOnTheGroundUnderTheHips)
@@ -315,9 +320,9 @@ TEST(Model, BadFilesGiveClearErrors)
 
 TEST(Model, BuildNeedsEveryMode)
 {
-  const std::string cmu = env_dir("LOCOMOTION_SHARED_DIR", "mocap/cmu");
+  const std::string cmu = loco_test_data::cmu_dir();
   if (cmu.empty())
-    GTEST_SKIP() << "LOCOMOTION_SHARED_DIR/mocap/cmu not found; run through meson test";
+    GTEST_SKIP() << "LOCOMOTION_SOURCE_DIR/data/mocap/cmu not found; run through meson test";
   try {
     LocomotionModel::build(
         {{cmu + "/07_01_walk.bvh", Mode::Walk}, {cmu + "/standing_idle.bvh", Mode::Stand}},
@@ -332,9 +337,9 @@ TEST(Model, BuildNeedsEveryMode)
 TEST(Model, DefaultModelRebuildsFromTheCmuClips)
 {
   REQUIRE_DEFAULT_MODEL();
-  const std::string cmu = env_dir("LOCOMOTION_SHARED_DIR", "mocap/cmu");
+  const std::string cmu = loco_test_data::cmu_dir();
   if (cmu.empty())
-    GTEST_SKIP() << "LOCOMOTION_SHARED_DIR/mocap/cmu not found; run through meson test";
+    GTEST_SKIP() << "LOCOMOTION_SOURCE_DIR/data/mocap/cmu not found; run through meson test";
   std::vector<ModelSource> sources;
   for (const std::string &s : model.sources()) {
     size_t colon = s.find(':');
@@ -350,29 +355,67 @@ TEST(Model, DefaultModelRebuildsFromTheCmuClips)
   EXPECT_LT(std::filesystem::file_size(model_path), 300u * 1024u);
 }
 
+// The default model is made of every walk and run clip shipped in data/mocap/cmu (the folder,
+// however many it holds), except the stylised start-walk-stop takes of subject 131.
+TEST(Model, DefaultModelAveragesEveryShippedWalkAndRun)
+{
+  REQUIRE_DEFAULT_MODEL();
+  const std::string cmu = loco_test_data::cmu_dir();
+  if (cmu.empty())
+    GTEST_SKIP() << "LOCOMOTION_SOURCE_DIR/data/mocap/cmu not found; run through meson test";
+  const std::vector<std::string> &sources = model.sources();
+  std::set<std::string> subjects[2];
+  for (const auto &entry : std::filesystem::directory_iterator(cmu)) {
+    const std::string name = entry.path().filename().string();
+    for (Mode mode : {Mode::Walk, Mode::Run}) {
+      const std::string suffix = std::string("_") + mode_name(mode) + ".bvh";
+      if (name.size() <= suffix.size() ||
+          name.compare(name.size() - suffix.size(), suffix.size(), suffix) != 0)
+        continue;
+      EXPECT_NE(
+          std::find(sources.begin(), sources.end(), std::string(mode_name(mode)) + ":" + name),
+          sources.end())
+          << name << " is not in the default model";
+      subjects[int(mode)].insert(name.substr(0, name.find('_')));
+    }
+  }
+  // Many people, not one: the model's cycles come from several subjects per mode.
+  EXPECT_GE(subjects[0].size(), 5u);
+  EXPECT_GE(subjects[1].size(), 3u);
+  EXPECT_GE(model.sample_count(Mode::Walk), 15);
+  EXPECT_GE(model.sample_count(Mode::Run), 6);
+}
+
 TEST(Model, ModelReproducesItsSourceCycles)
 {
   REQUIRE_DEFAULT_MODEL();
-  const std::string cmu = env_dir("LOCOMOTION_SHARED_DIR", "mocap/cmu");
+  const std::string cmu = loco_test_data::cmu_dir();
   if (cmu.empty())
-    GTEST_SKIP() << "LOCOMOTION_SHARED_DIR/mocap/cmu not found; run through meson test";
-  // The mean of the source cycles' joint positions (scaled to the model height) against the
-  // model pose: averaging rotations and fixing bone lengths keeps the shape within a few cm.
-  for (auto [file, mode] :
-       {std::pair{"07_01_walk.bvh", Mode::Walk}, std::pair{"09_11_run.bvh", Mode::Run}}) {
-    SCOPED_TRACE(file);
-    BvhClip clip = read_bvh(cmu + "/" + file);
-    double scale = model.height() / body_track(clip).stature_m;
-    std::vector<Cycle> cycles = extract_cycles(clip);
-    ASSERT_FALSE(cycles.empty());
+    GTEST_SKIP() << "LOCOMOTION_SOURCE_DIR/data/mocap/cmu not found; run through meson test";
+  // The mean of the source cycles' joint positions (each clip scaled to the model height) against
+  // the model pose: averaging rotations and fixing bone lengths keeps the shape within a few cm.
+  for (Mode mode : {Mode::Walk, Mode::Run}) {
+    SCOPED_TRACE(mode_name(mode));
+    std::vector<std::pair<double, std::vector<Cycle>>> clips; // scale, cycles
+    size_t cycles = 0;
+    for (const std::string &s : model.sources()) {
+      const size_t colon = s.find(':');
+      if (mode_from_name(s.substr(0, colon).c_str()) != mode)
+        continue;
+      BvhClip clip = read_bvh(cmu + "/" + s.substr(colon + 1));
+      clips.emplace_back(model.height() / body_track(clip).stature_m, extract_cycles(clip));
+      cycles += clips.back().second.size();
+    }
+    ASSERT_GT(cycles, 0u);
     double sum = 0;
     int count = 0;
     for (int s = 0; s < 64; s += 4) {
       Pose p = model.pose(mode, s / 64.0, model.height());
       for (int j = 0; j < kJointCount; ++j) {
         Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-        for (const Cycle &c : cycles)
-          mean += c.poses[size_t(s)].joints[size_t(j)] * scale / double(cycles.size());
+        for (const auto &[scale, cs] : clips)
+          for (const Cycle &c : cs)
+            mean += c.poses[size_t(s)].joints[size_t(j)] * scale / double(cycles);
         sum += (mean - p.joints[size_t(j)]).squaredNorm();
         ++count;
       }
