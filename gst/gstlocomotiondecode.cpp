@@ -75,6 +75,8 @@ enum {
   PROP_LATENCY,
   PROP_SIGMA,
   PROP_SPEED_PRIOR,
+  PROP_SPEED_WINDOW,
+  PROP_STAND_TEMPLATE,
   PROP_JSON_LOCATION,
   PROP_OFFLINE_JSON_LOCATION,
   PROP_SMOOTH_PHASE,
@@ -84,6 +86,8 @@ enum {
 #define DEFAULT_PROP_LATENCY 12
 #define DEFAULT_PROP_SIGMA 0.3
 #define DEFAULT_PROP_SPEED_PRIOR TRUE
+#define DEFAULT_PROP_SPEED_WINDOW 0.6
+#define DEFAULT_PROP_STAND_TEMPLATE TRUE
 #define DEFAULT_PROP_SMOOTH_PHASE FALSE
 
 /* Held frames are whole video frames (1.3 MB each on vtest.avi, 3 to 8 MB at 1080p): at most
@@ -107,6 +111,8 @@ struct GstLocomotionDecodePrivate {
   guint latency = DEFAULT_PROP_LATENCY;
   double sigma = DEFAULT_PROP_SIGMA;
   bool speed_prior = DEFAULT_PROP_SPEED_PRIOR;
+  double speed_window = DEFAULT_PROP_SPEED_WINDOW;
+  bool stand_template = DEFAULT_PROP_STAND_TEMPLATE;
   bool smooth_phase = DEFAULT_PROP_SMOOTH_PHASE;
 
   /* Set up at start. */
@@ -235,9 +241,10 @@ gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
    */
   g_object_class_install_property (gobject_class, PROP_SIGMA,
       g_param_spec_double ("sigma", "Sigma",
-          "Standard deviation of the Gaussian likelihood of the motion-template distance; with "
-          "P(observation | stand) = 1 it sets how well the templates must match before a person "
-          "counts as moving (smaller: stricter)",
+          "Standard deviation of the Gaussian likelihood of the motion-template distance (of "
+          "standing's still template too, with stand-template=true); with stand-template=false "
+          "it alone sets how well the templates must match before a person counts as moving "
+          "(smaller: stricter)",
           0.01, 10.0, DEFAULT_PROP_SIGMA, ready));
   /**
    * GstLocomotionDecode:speed-prior:
@@ -249,6 +256,30 @@ gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
           "Weigh the tracked ground speed by the published walking and running speed "
           "distributions; false for treadmill footage, where the body does not move",
           DEFAULT_PROP_SPEED_PRIOR, ready));
+  /**
+   * GstLocomotionDecode:speed-window:
+   *
+   * Width of the centred window the speed prior's speed is measured over.
+   */
+  g_object_class_install_property (gobject_class, PROP_SPEED_WINDOW,
+      g_param_spec_double ("speed-window", "Speed window",
+          "Seconds, centred on the decided frame, over which the person's speed is measured from "
+          "the track's ground positions (least squares) for the speed prior, so that stops and "
+          "starts are decided when they happen rather than when the tracker's filtered speed "
+          "follows; half of it is capped by latency. 0 (or latency=0): the tracker's speed",
+          0.0, 10.0, DEFAULT_PROP_SPEED_WINDOW, ready));
+  /**
+   * GstLocomotionDecode:stand-template:
+   *
+   * Whether standing is scored by a template of its own.
+   */
+  g_object_class_install_property (gobject_class, PROP_STAND_TEMPLATE,
+      g_param_spec_boolean ("stand-template", "Stand template",
+          "Score standing by its own template, a still person (the legs' flow against zero, "
+          "with the same sigma), so that legs that move count against standing even where no "
+          "walking or running template fits well; false: P(observation | stand) = 1 as in the "
+          "paper",
+          DEFAULT_PROP_STAND_TEMPLATE, ready));
   /**
    * GstLocomotionDecode:json-location:
    *
@@ -379,6 +410,12 @@ gst_locomotion_decode_set_property (
     case PROP_SPEED_PRIOR:
       p->speed_prior = g_value_get_boolean (value);
       break;
+    case PROP_SPEED_WINDOW:
+      p->speed_window = g_value_get_double (value);
+      break;
+    case PROP_STAND_TEMPLATE:
+      p->stand_template = g_value_get_boolean (value);
+      break;
     case PROP_JSON_LOCATION:
       set_path (p->json_path, value);
       break;
@@ -424,6 +461,12 @@ gst_locomotion_decode_get_property (
       break;
     case PROP_SPEED_PRIOR:
       g_value_set_boolean (value, p->speed_prior);
+      break;
+    case PROP_SPEED_WINDOW:
+      g_value_set_double (value, p->speed_window);
+      break;
+    case PROP_STAND_TEMPLATE:
+      g_value_set_boolean (value, p->stand_template);
       break;
     case PROP_JSON_LOCATION:
       get_path (p->json_path, value);
@@ -709,6 +752,9 @@ gst_locomotion_decode_setup (GstLocomotionDecode *self)
     const guint requested = p->latency;
     params.sigma = p->sigma;
     params.speed.enabled = p->speed_prior;
+    params.speed_window_s = p->speed_window;
+    params.stand = p->stand_template ? locomotion::StandLikelihood::StillTemplate
+                                     : locomotion::StandLikelihood::Fixed;
     params.keep_sequence = !p->offline_path.empty () || !p->bvh_path.empty ();
     GST_OBJECT_UNLOCK (self);
     const guint hold = gst_locomotion_decode_lag (requested, p->fps);
@@ -805,6 +851,7 @@ gst_locomotion_decode_observe (GstLocomotionDecode *self, GstBuffer *buf)
     o.height = t.height;
     o.speed = t.speed;
     o.heading = t.heading;
+    o.lost = t.status == GST_LOCO_TRACK_LOST;
     /* The feet where the person was seen in this frame (the box's bottom centre), not where the
      * tracker's filter puts them: the templates are aligned on them. */
     o.foot_px = cv::Point2d (t.x + 0.5 * t.w, t.y + t.h);

@@ -486,8 +486,9 @@ gst_skeleton_overlay_set_state (locomotion::OverlayPerson &op, const GstLocoStat
   }
 }
 
-/* The people of this frame: every track (with its state when decoded), then states of tracks
- * that the track meta does not list. */
+/* The people of this frame: every track the tracker saw in it (with its state when decoded), then
+ * states of tracks that the track meta does not list. A lost track's box is only the tracker's
+ * prediction, often on empty ground: it is not drawn. */
 static void
 gst_skeleton_overlay_collect (
     GstSkeletonOverlayPrivate *p, const GstLocoTrackMeta *tracks, const GstLocoStateMeta *states)
@@ -496,6 +497,8 @@ gst_skeleton_overlay_collect (
   if (tracks) {
     for (guint i = 0; i < tracks->n_tracks; i++) {
       const GstLocoTrack &t = tracks->tracks[i];
+      if (t.status == GST_LOCO_TRACK_LOST)
+        continue;
       locomotion::OverlayPerson op;
       op.id = (int)t.tracking_id;
       op.has_box = true;

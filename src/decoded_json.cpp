@@ -23,6 +23,7 @@ std::string decoded_json_line(const DecodedFrame &f, std::optional<std::int64_t>
     }
     ojson tr = track_json(t.id, t.bbox, t.ground, t.height, t.speed, t.heading, d.mode, d.phase,
                           d.state, d.confidence);
+    tr["phase_confidence"] = rounded_json(d.phase_confidence, 10000);
     tr["phi"] = rounded_json(d.phi, 10000);
     tr["joints2d"] = j2;
     tr["joints3d"] = j3;

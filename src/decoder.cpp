@@ -25,27 +25,78 @@ void place(const LocomotionModel &model, const Camera &camera, Mode mode, double
 
 } // namespace
 
+std::array<double, kStates> template_log_likelihood(const TemplateMatch *match,
+                                                    const DecoderParams &params)
+{
+  std::array<double, kStates> ll{};
+  const bool informative = match && match->valid_samples >= params.min_samples;
+  // Without templates every state is as likely as any other: only the prior decides.
+  if (!informative)
+    return ll;
+  const double s = params.sigma;
+  const double log_norm = -std::log(std::sqrt(2.0 * M_PI) * s);
+  for (int q = 0; q < 2 * kPhases; ++q) {
+    const double d = match->distance[size_t(q)];
+    ll[size_t(q)] = log_norm - d * d / (2.0 * s * s);
+  }
+  // Fixed: P(o | stand) = 1, measured against the moving states' normalisation.
+  if (params.stand == StandLikelihood::StillTemplate && std::isfinite(match->still_distance)) {
+    const double d = match->still_distance;
+    ll[kStandState] = log_norm - d * d / (2.0 * s * s);
+  }
+  return ll;
+}
+
 std::array<double, kStates> state_log_likelihood(const TemplateMatch *match, double speed,
                                                  const SpeedPrior &prior,
                                                  const DecoderParams &params)
 {
-  std::array<double, kStates> ll{};
-  const double s = params.sigma;
-  // log of the Gaussian's normalisation: P(o | stand) = 1 is measured against it.
-  const double log_norm = -std::log(std::sqrt(2.0 * M_PI) * s);
-  const bool informative = match && match->valid_samples >= params.min_samples;
+  std::array<double, kStates> ll = template_log_likelihood(match, params);
   const double v = std::isfinite(speed) ? std::max(0.0, speed) : 0.0;
-  const double speed_walk = prior.log_p(Mode::Walk, v);
-  const double speed_run = prior.log_p(Mode::Run, v);
-  for (int q = 0; q < 2 * kPhases; ++q) {
-    const double d = informative ? match->distance[size_t(q)] : 0.0;
-    // Without templates every moving state is as likely as standing: only the prior decides.
-    const double templ = informative ? log_norm - d * d / (2.0 * s * s) : 0.0;
-    ll[size_t(q)] = templ + (q < kPhases ? speed_walk : speed_run);
-  }
-  ll[kStandState] = prior.log_p(Mode::Stand, v);
+  add_speed_log_likelihood(ll, v, prior);
   return ll;
 }
+
+void add_speed_log_likelihood(std::array<double, kStates> &ll, double speed,
+                              const SpeedPrior &prior)
+{
+  const double walk = prior.log_p(Mode::Walk, speed), run = prior.log_p(Mode::Run, speed);
+  for (int q = 0; q < 2 * kPhases; ++q)
+    ll[size_t(q)] += q < kPhases ? walk : run;
+  ll[kStandState] += prior.log_p(Mode::Stand, speed);
+}
+
+namespace
+{
+
+// The speed over samples [lo, hi] of a track: the slope of a least-squares line through the
+// ground positions of the samples that were seen, in m/s; NaN with fewer than two of them.
+template <typename Samples>
+double window_speed(const Samples &recent, size_t lo, size_t hi, double fps)
+{
+  double n = 0, st = 0;
+  Eigen::Vector2d sg = Eigen::Vector2d::Zero();
+  for (size_t k = lo; k <= hi; ++k)
+    if (!recent[k].lost) {
+      n += 1;
+      st += double(k);
+      sg += recent[k].ground;
+    }
+  if (n < 2)
+    return NAN;
+  const double mt = st / n;
+  const Eigen::Vector2d mg = sg / n;
+  double stt = 0;
+  Eigen::Vector2d stg = Eigen::Vector2d::Zero();
+  for (size_t k = lo; k <= hi; ++k)
+    if (!recent[k].lost) {
+      stt += (double(k) - mt) * (double(k) - mt);
+      stg += (double(k) - mt) * (recent[k].ground - mg);
+    }
+  return stt > 0 ? (stg / stt).norm() * fps : NAN;
+}
+
+} // namespace
 
 LocomotionDecoder::LocomotionDecoder(const LocomotionModel &model, const Camera &camera, double fps,
                                      const DecoderParams &params)
@@ -53,12 +104,38 @@ LocomotionDecoder::LocomotionDecoder(const LocomotionModel &model, const Camera 
       hfsm_(model.cycle_duration(Mode::Walk), model.cycle_duration(Mode::Run), fps, params.hfsm),
       prior_(params.speed), templates_(model, fps, params.templates)
 {
+  if (!(params.speed_window_s >= 0) || !std::isfinite(params.speed_window_s))
+    throw std::invalid_argument(
+        "LocomotionDecoder: speed_window_s must be 0 or more seconds, got " +
+        std::to_string(params.speed_window_s));
   if (!(params.sigma > 0))
     throw std::invalid_argument("LocomotionDecoder: sigma must be positive, got " +
                                 std::to_string(params.sigma));
   if (params.latency < 0)
     throw std::invalid_argument("LocomotionDecoder: latency must be 0 or more frames, got " +
                                 std::to_string(params.latency));
+  // Windows of fewer than two frames each side of the decided one would only add noise.
+  const int half = int(std::lround(0.5 * params.speed_window_s * fps));
+  speed_half_window_ = half >= 1 ? std::min(half, params.latency) : 0;
+}
+
+void LocomotionDecoder::push_oldest(TrackState &ts)
+{
+  const int h = speed_half_window_;
+  const size_t n = ts.recent.size();
+  const size_t k = n - size_t(ts.unpushed);
+  const Sample &s = ts.recent[k];
+  std::array<double, kStates> ll = s.template_ll;
+  if (!s.lost) {
+    // The speed: centred on this frame where the frames after it are here, else the tracker's.
+    const double centred = h > 0 ? window_speed(ts.recent, k >= size_t(h) ? k - size_t(h) : 0,
+                                                std::min(n - 1, k + size_t(h)), fps_)
+                                 : NAN;
+    add_speed_log_likelihood(ll, std::max(0.0, std::isfinite(centred) ? centred : s.tracker_speed),
+                             prior_);
+  }
+  ts.viterbi.push(ll.data());
+  --ts.unpushed;
 }
 
 const TemplateMatch *LocomotionDecoder::last_match(int id) const
@@ -67,13 +144,14 @@ const TemplateMatch *LocomotionDecoder::last_match(int id) const
   return it != tracks_.end() && it->second.has_match ? &it->second.match : nullptr;
 }
 
-void LocomotionDecoder::fill(DecodedTrack &d, int state, double confidence, double phi) const
+void LocomotionDecoder::fill(DecodedTrack &d, int state, const Decision &dec, double phi) const
 {
   d.state = state;
   d.mode = mode_of(state);
   d.phase = phase_of(state);
   d.phi = d.mode == Mode::Stand ? 0.0 : phi;
-  d.confidence = confidence;
+  d.confidence = dec.group_confidence;
+  d.phase_confidence = dec.confidence;
   place(model_, camera_, d.mode, d.phi, d);
 }
 
@@ -89,6 +167,8 @@ void LocomotionDecoder::end_track(int id)
   if (it == tracks_.end())
     return;
   ViterbiDecoder &v = it->second.viterbi;
+  while (it->second.unpushed > 0)
+    push_oldest(it->second);
   // Held frames of this track, decided on its final best path.
   int waiting = 0;
   for (const Held &h : pending_)
@@ -101,7 +181,7 @@ void LocomotionDecoder::end_track(int id)
       for (Slot &s : h.slots)
         if (!s.done && s.decided.track.id == id) {
           const Decision &dec = tail[size_t(k++)];
-          fill(s.decided, dec.state, dec.confidence, phase_centre(dec.state));
+          fill(s.decided, dec.state, dec, phase_centre(dec.state));
           s.done = true;
         }
   }
@@ -119,13 +199,15 @@ void LocomotionDecoder::release_front(DecodedFrame &out)
   for (Slot &s : h.slots) {
     if (!s.done) {
       const TrackState &ts = tracks_.at(s.decided.track.id);
-      // The track's newest frame is the newest pushed: the lag is the frame distance.
-      const int lag = int(next_frame_ - 1 - h.frame);
+      // The track's newest frame is the newest pushed: the lag is the frame distance, less the
+      // frames whose evidence still waits for the speed window.
+      const int lag = int(next_frame_ - 1 - h.frame) - ts.unpushed;
       const Decision dec = ts.viterbi.decide(lag);
-      fill(s.decided, dec.state, dec.confidence, phase_centre(dec.state));
+      fill(s.decided, dec.state, dec, phase_centre(dec.state));
       s.done = true;
     }
-    out.tracks.push_back(s.decided);
+    if (!s.lost)
+      out.tracks.push_back(s.decided);
   }
   spare_.push_back(std::move(h));
   pending_.erase(pending_.begin());
@@ -193,7 +275,8 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
   for (const TrackObservation &t : tracks) {
     auto it = tracks_.find(t.id);
     if (it == tracks_.end()) {
-      const TrackState fresh{ViterbiDecoder(hfsm_, history), frame, {}, false, lives_.size()};
+      const TrackState fresh{
+          ViterbiDecoder(hfsm_, history), frame, {}, false, lives_.size(), {}, 0};
       it = tracks_.emplace(t.id, fresh).first;
       if (params_.keep_sequence) {
         lives_.emplace_back();
@@ -202,7 +285,7 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
     }
     TrackState &ts = it->second;
     const TemplateMatch *match = nullptr;
-    if (t.flow && t.flow->cols > 0 && t.flow->rows > 0) {
+    if (!t.lost && t.flow && t.flow->cols > 0 && t.flow->rows > 0) {
       TemplatePlacement p;
       p.ground = t.ground;
       p.velocity = t.velocity;
@@ -215,13 +298,27 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
     } else {
       ts.has_match = false;
     }
-    const std::array<double, kStates> ll = state_log_likelihood(match, t.speed, prior_, params_);
-    ts.viterbi.push(ll.data());
+    // The template evidence now (the flow lives only during this call); the speed's once the
+    // frames after this one have come.
+    Sample sample;
+    if (!t.lost)
+      sample.template_ll = template_log_likelihood(match, params_);
+    sample.ground = t.ground;
+    sample.tracker_speed = t.speed;
+    sample.lost = t.lost;
+    const size_t window = size_t(2 * speed_half_window_ + 1);
+    if (ts.recent.size() == window)
+      ts.recent.erase(ts.recent.begin());
+    ts.recent.push_back(sample);
+    ++ts.unpushed;
+    if (ts.unpushed > speed_half_window_)
+      push_oldest(ts);
 
     held.slots.emplace_back();
     Slot &s = held.slots.back();
     s.decided.track = t;
     s.decided.track.flow = nullptr;
+    s.lost = t.lost;
     if (params_.keep_sequence)
       lives_.at(ts.life).observed.push_back(s.decided.track);
   }
@@ -282,6 +379,8 @@ std::vector<DecodedFrame> LocomotionDecoder::whole_sequence(bool smooth) const
       // Lines through about two cycles each (see fit_phases).
       fit = fit_phases(states, 8, int(std::lround(model_.cycle_duration(Mode::Walk) * fps_)));
     for (size_t k = 0; k < life.path.size() && k < life.observed.size(); ++k) {
+      if (life.observed[k].lost)
+        continue;
       DecodedTrack d;
       d.track = life.observed[k];
       int state = states[k];
@@ -292,7 +391,7 @@ std::vector<DecodedFrame> LocomotionDecoder::whole_sequence(bool smooth) const
         phi = p / kPhases;
         state = state_of(mode_of(state), std::min(kPhases - 1, int(std::floor(p))));
       }
-      fill(d, state, life.path[k].confidence, phi);
+      fill(d, state, life.path[k], phi);
       out[size_t(life.first_frame - first + std::int64_t(k))].tracks.push_back(d);
     }
   }

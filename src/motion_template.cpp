@@ -483,6 +483,8 @@ const TemplateMatch &MotionTemplates::match(const Camera &camera, const Template
       }
     }
   match_.valid_samples = base_count_[best_o];
+  match_.still_distance =
+      base_weight_[best_o] > 0 ? base_sum_[best_o] / base_weight_[best_o] : kNaN;
   match_.offset = cv::Point(offsets_[best_o].x * step, offsets_[best_o].y * step);
   for (int s = 0; s < kTemplates; ++s) {
     match_.distance[size_t(s)] = distances_[best_o * kTemplates + size_t(s)];

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <climits>
 #include <cmath>
+#include <numeric>
 #include <limits>
 #include <stdexcept>
 #include <string>
@@ -107,6 +108,8 @@ ViterbiDecoder::ViterbiDecoder(std::vector<std::vector<Transition>> predecessors
   flat_.assign(n, 0.0);
   beta_.assign(n, 0.0);
   beta_next_.assign(n, 0.0);
+  group_.resize(n);
+  std::iota(group_.begin(), group_.end(), 0);
   if (history_ > 0) {
     psi_ring_.assign(std::size_t(history_) * n, -1);
     alpha_ring_.assign(std::size_t(history_) * n, kNegInf);
@@ -119,6 +122,11 @@ ViterbiDecoder::ViterbiDecoder(const Hfsm &hfsm, int history)
                      std::vector<double>(hfsm.log_initial().begin(), hfsm.log_initial().end()),
                      history)
 {
+  if (states_ != kStates)
+    throw std::invalid_argument("ViterbiDecoder: the HFSM has " + std::to_string(states_) +
+                                " states, not " + std::to_string(kStates));
+  for (int i = 0; i < states_; ++i)
+    group_[size_t(i)] = int(mode_of(i));
 }
 
 std::size_t ViterbiDecoder::slot(int f) const
@@ -236,8 +244,13 @@ Decision ViterbiDecoder::walk_back(int n, Decision *out) const
     double sum = 0;
     for (std::size_t i = 0; i < ns; ++i)
       sum += std::exp(alpha[i] + beta_[i] - m);
+    double group = 0;
+    for (std::size_t i = 0; i < ns; ++i)
+      if (group_[i] == group_[size_t(state)])
+        group += std::exp(alpha[i] + beta_[i] - m);
     last.state = state;
     last.confidence = std::min(1.0, std::exp(alpha[state] + beta_[state] - m) / sum);
+    last.group_confidence = std::min(1.0, group / sum);
     if (out != nullptr)
       out[n - 1 - k] = last;
     if (k + 1 == n)

@@ -22,19 +22,32 @@
 namespace locomotion
 {
 
+// How standing is scored against the observed flow.
+enum class StandLikelihood {
+  // The paper's P(o | stand) = 1: σ alone balances standing against moving.
+  Fixed,
+  // Standing has its own template, the still person: P(o | stand) = N(D_still; 0, σ) with D_still
+  // the distance of the observed flow to zero flow over the same legs' box (Ratio: Σ|v| /
+  // Σ(|v| + ε)). Legs that move a lot say "not standing" even where no walking or running
+  // template fits well (another person's gait, a poor flow field), and still legs say
+  // "standing" whatever σ is.
+  StillTemplate,
+};
+
 // Settings of the stream decoder.
 struct DecoderParams {
-  // σ of the Gaussian template likelihood P(o | walk/run state) = N(D; 0, σ); P(o | stand) = 1.
-  // With P(o | stand) fixed, σ sets the balance between standing and moving: a person is taken
-  // for walking or running where the best template's D is below σ·sqrt(-2 log(sqrt(2π) σ)).
-  // The default was chosen on the three scenes of bench/tuning/ (never on bench/scenes or the
-  // test scenes), with the Ratio distance; mode accuracy on transitions_tune, walk_run_tune and
-  // other_subject_10fps: σ 0.15: 93 %, 97 %, 6 %; σ 0.3: 87 %, 96 %, 88 %; σ 0.5: 85 %, 93 %,
-  // 88 %. A small σ suits people who move like the model's subject and fails on others (they are
-  // taken for standing), so the default is 0.3.
+  // σ of the Gaussian template likelihood P(o | state) = N(D; 0, σ). The default was chosen on
+  // the scenes of bench/tuning/ and the real development half of vtest.avi (frames 0-399; never
+  // on bench/scenes or the test scenes): see bench/tune-decoder.sh and the README.
   double sigma = 0.3;
-  // Frames a decision waits for later evidence (fixed-lag smoothing); 0: the filtered estimate.
+  StandLikelihood stand = StandLikelihood::StillTemplate;
   int latency = 12;
+  // Width (s) of the window, centred on the decided frame, over which the person's speed is
+  // measured from their ground positions (a least-squares line), for the speed prior. A filtered
+  // (Kalman) speed lags by about half a second, so stops and starts were decided late; a centred
+  // window does not lag. Its half width is capped by `latency` (frames after the decided one
+  // must have arrived); with latency 0, or a window under two frames, the tracker's speed is used.
+  double speed_window_s = 0.6;
   // Keep every frame's back-pointers, for whole-sequence decoding at the end (offline output).
   bool keep_sequence = false;
   // Fewer valid Ω samples than this and the templates say nothing (occlusion, no flow): every
@@ -63,6 +76,10 @@ struct TrackObservation {
   double heading = 0;                                 // radians from +X towards +Y
   cv::Point2d foot_px{NAN, NAN};                      // the feet as the tracker sees them
   const FlowField *flow = nullptr; // observed flow of the track this frame, or none
+  // The tracker did not see the person this frame (its position is a prediction): the frame
+  // carries no evidence (the chain's prior moves the phase on), and it is not reported, so a
+  // coasting track is neither decoded nor drawn as a person.
+  bool lost = false;
 };
 
 // The decision for one track in one frame, with the pose of the decided state.
@@ -71,9 +88,10 @@ struct DecodedTrack {
   int state = kStandState;
   Mode mode = Mode::Stand;
   int phase = 0;
-  double phi = 0;                                // continuous phase in [0, 1) (0 standing)
-  double confidence = 0;                         // posterior of the state at its frame
-  Pose joints3d;                                 // world metres
+  double phi = 0;              // continuous phase in [0, 1) (0 standing)
+  double confidence = 0;       // posterior of the decided mode at its frame (any phase)
+  double phase_confidence = 0; // posterior of the decided state (mode and phase)
+  Pose joints3d;               // world metres
   std::array<cv::Point2d, kJointCount> joints2d; // pixels
 };
 
@@ -83,6 +101,15 @@ struct DecodedFrame {
   std::vector<DecodedTrack> tracks;
 };
 
+// Log-likelihoods log P(o | q) of the 33 states from one frame's template distances (all 0, no
+// evidence, without a match or with fewer than min_samples valid samples).
+std::array<double, kStates> template_log_likelihood(const TemplateMatch *match,
+                                                    const DecoderParams &params);
+
+// Adds log P(v | mode(q)) to every state's log-likelihood.
+void add_speed_log_likelihood(std::array<double, kStates> &ll, double speed,
+                              const SpeedPrior &prior);
+
 // Log-likelihoods log P(o, v | q) of the 33 states for one observation (exposed for tests and
 // tuning): template term from the distances, plus the speed prior.
 std::array<double, kStates> state_log_likelihood(const TemplateMatch *match, double speed,
@@ -90,7 +117,8 @@ std::array<double, kStates> state_log_likelihood(const TemplateMatch *match, dou
                                                  const DecoderParams &params);
 
 // Decodes every track of a stream. Push frames in order; frames come back, decided, `latency`
-// frames later (all of them at finish()).
+// frames later (all of them at finish()). A decided frame lists the tracks that were not lost in
+// it.
 class LocomotionDecoder
 {
 public:
@@ -127,16 +155,28 @@ public:
   const TemplateMatch *last_match(int id) const;
 
 private:
+  // One frame of a track whose evidence waits for the frames after it (the centred speed).
+  struct Sample {
+    std::array<double, kStates> template_ll{}; // log P(o | q) without the speed
+    Eigen::Vector2d ground = Eigen::Vector2d::Zero();
+    double tracker_speed = 0;
+    bool lost = false;
+  };
   struct TrackState {
     ViterbiDecoder viterbi;
     std::int64_t first_frame = 0;
     TemplateMatch match;
     bool has_match = false;
     size_t life = 0; // index into lives_ (with keep_sequence)
+    // The last 2h + 1 frames (h: the speed window's half width, oldest first); the newest
+    // `unpushed` of them are not yet in the Viterbi.
+    std::vector<Sample> recent;
+    int unpushed = 0;
   };
   struct Slot {
     DecodedTrack decided;
     bool done = false;
+    bool lost = false;
   };
   struct Held {
     std::int64_t frame = 0;
@@ -150,7 +190,10 @@ private:
   };
 
   void end_track(int id);
-  void fill(DecodedTrack &d, int state, double confidence, double phi) const;
+  // Pushes the oldest unpushed sample of a track into its Viterbi, its speed measured over the
+  // samples within h of it.
+  void push_oldest(TrackState &ts);
+  void fill(DecodedTrack &d, int state, const Decision &dec, double phi) const;
   void release_front(DecodedFrame &out);
 
   const LocomotionModel &model_;
@@ -159,6 +202,7 @@ private:
   DecoderParams params_;
   Hfsm hfsm_;
   SpeedPrior prior_;
+  int speed_half_window_ = 0; // h, frames
   MotionTemplates templates_;
   std::map<int, TrackState> tracks_;
   // Held frames, oldest first; a vector (the oldest leaves by a short move of the rest) so that

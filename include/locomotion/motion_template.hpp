@@ -101,6 +101,9 @@ struct TemplateMatch {
   // Of those, the ones with valid observed flow. Every state counts them, so whenever
   // valid_samples > 0 every D is finite.
   int valid_samples = 0;
+  // D of a still person (zero flow everywhere), over the valid samples of Ω at the chosen
+  // alignment: standing's own template. NaN when no sample is valid.
+  double still_distance = NAN;
   cv::Rect legs_box; // the legs' bounding box in the image (px)
   cv::Point offset;  // the alignment shift found by the search (px; observed = template + offset)
   // The state of the smallest D (ties: the lower state), -1 when no D is finite.

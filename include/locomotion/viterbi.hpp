@@ -17,6 +17,9 @@ struct Decision {
   // Posterior probability of `state` at that frame given every frame pushed so far
   // (forward-backward over the frames held), in [0, 1].
   double confidence = 0;
+  // The same posterior summed over the states of state's group (for the HFSM: its mode, so the
+  // probability that the person walks, runs or stands, whatever the phase), >= confidence.
+  double group_confidence = 0;
 };
 
 // Viterbi over a chain given as predecessor lists (log domain), one per track.
@@ -49,7 +52,7 @@ public:
   // distribution with no possible state.
   ViterbiDecoder(std::vector<std::vector<Transition>> predecessors, std::vector<double> log_initial,
                  int history);
-  // The HFSM as the chain.
+  // The HFSM as the chain; the states of a mode form a group (Decision::group_confidence).
   ViterbiDecoder(const Hfsm &hfsm, int history);
 
   // Adds frame t: log P(o_t, v_t | q_t = j) for every state j (size = states()). -inf allowed;
@@ -98,6 +101,8 @@ private:
   // successors_[i]: links out of i (Transition::from holds the successor), for the backward pass.
   std::vector<std::vector<Transition>> successors_;
   std::vector<double> log_initial_;
+  // group_[i]: the group of state i (every state its own unless the chain is the HFSM).
+  std::vector<int> group_;
 
   int frames_ = 0;
   int impossible_frames_ = 0;

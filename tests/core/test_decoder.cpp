@@ -186,7 +186,8 @@ TEST(Decoder, LatencyZeroIsTheFilteredViterbiEstimate)
     const Decision want = reference.decide(0);
     const DecodedTrack &got = out[0].tracks[0];
     EXPECT_EQ(got.state, want.state) << "frame " << f;
-    EXPECT_NEAR(got.confidence, want.confidence, 1e-12) << "frame " << f;
+    EXPECT_NEAR(got.phase_confidence, want.confidence, 1e-12) << "frame " << f;
+    EXPECT_NEAR(got.confidence, want.group_confidence, 1e-12) << "frame " << f;
     EXPECT_EQ(got.mode, mode_of(want.state));
     EXPECT_EQ(got.phase, phase_of(want.state));
     seen.insert(got.mode);
@@ -232,6 +233,7 @@ TEST(Decoder, EndedTrackIsDecidedAtThePushWhereItIsAbsent)
   REQUIRE_MODEL(model);
   DecoderParams params;
   params.latency = 5;
+  params.speed_window_s = 0; // the tracker's speed, as the reference's rows take it
   LocomotionDecoder decoder(model, test_camera(), kFps, params);
   // Track 1 (frames 0-9) stands, then walks; track 2 walks throughout.
   auto speed1 = [](int f) { return f < 5 ? 0.0 : 1.4; };
@@ -275,7 +277,8 @@ TEST(Decoder, EndedTrackIsDecidedAtThePushWhereItIsAbsent)
     ASSERT_NE(t1, nullptr) << "frame " << f;
     EXPECT_EQ(t1->track.ground, person(1, f, speed1(f)).ground) << "frame " << f;
     EXPECT_EQ(t1->state, want1[size_t(f)].state) << "frame " << f;
-    EXPECT_NEAR(t1->confidence, want1[size_t(f)].confidence, 1e-12) << "frame " << f;
+    EXPECT_NEAR(t1->phase_confidence, want1[size_t(f)].confidence, 1e-12) << "frame " << f;
+    EXPECT_NEAR(t1->confidence, want1[size_t(f)].group_confidence, 1e-12) << "frame " << f;
   }
   // The profile makes the decisions say something: standing first, walking at the end.
   EXPECT_EQ(find_track(all[0], 1)->mode, Mode::Stand);
@@ -651,8 +654,10 @@ TEST(DecodedJson, LineReadsBackAsTruth)
   for (const auto &item : j["tracks"][0].items())
     keys.push_back(item.key());
   EXPECT_EQ(keys, (std::vector<std::string>{"id", "bbox", "ground", "height", "speed", "heading",
-                                            "mode", "phase", "state", "confidence", "phi",
-                                            "joints2d", "joints3d"}));
+                                            "mode", "phase", "state", "confidence",
+                                            "phase_confidence", "phi", "joints2d", "joints3d"}));
+  EXPECT_NEAR(j["tracks"][0]["phase_confidence"].get<double>(), frame.tracks[0].phase_confidence,
+              5e-5 + 1e-12);
   const auto &j3 = j["tracks"][0]["joints3d"];
   ASSERT_EQ(j3.size(), size_t(kJointCount));
   for (int k = 0; k < kJointCount; ++k)
@@ -761,4 +766,148 @@ TEST(LocomotionDecoder, WarmStreamAllocatesNothingPerFrame)
     ASSERT_EQ(decided[0].frame, f - 5);
   }
   EXPECT_EQ(g_allocations.load() - before, 0);
+}
+
+namespace
+{
+
+// A person walking along +X at 1.4 m/s who stops at frame `stop` and stands; the tracker's
+// speed follows with a filter's lag (exponential, time constant 0.5 s), as a Kalman speed does.
+std::vector<TrackObservation> walk_then_stop(int frames, int stop)
+{
+  std::vector<TrackObservation> out;
+  double x = 0, filtered = 1.4;
+  for (int f = 0; f < frames; ++f) {
+    const double v = f < stop ? 1.4 : 0.0;
+    if (f > 0)
+      x += v / kFps;
+    filtered += (v - filtered) / (0.5 * kFps);
+    TrackObservation t;
+    t.id = 1;
+    t.ground = {x, 8};
+    t.velocity = {filtered, 0};
+    t.speed = filtered;
+    t.height = 1.75;
+    t.bbox = cv::Rect(100, 100, 40, 90);
+    out.push_back(t);
+  }
+  return out;
+}
+
+// The first frame decided as standing (or -1), with the given speed window.
+int first_stand(const LocomotionModel &model, double window_s, int stop)
+{
+  DecoderParams params;
+  params.speed_window_s = window_s;
+  LocomotionDecoder decoder(model, test_camera(), kFps, params);
+  std::vector<DecodedFrame> all;
+  const std::vector<TrackObservation> obs = walk_then_stop(100, stop);
+  for (int f = 0; f < int(obs.size()); ++f)
+    append(all, decoder.push(f, {obs[size_t(f)]}));
+  append(all, decoder.finish());
+  for (const DecodedFrame &d : all)
+    if (!d.tracks.empty() && d.tracks[0].mode == Mode::Stand && d.frame > 10)
+      return int(d.frame);
+  return -1;
+}
+
+} // namespace
+
+// The speed prior reads a speed measured over a window centred on the decided frame, so a stop is
+// decided when it happens, not when the tracker's filtered speed has fallen.
+TEST(Decoder, CentredSpeedDecidesAStopWhenItHappens)
+{
+  REQUIRE_MODEL(model);
+  const int stop = 50;
+  const int centred = first_stand(model, DecoderParams{}.speed_window_s, stop);
+  const int filtered = first_stand(model, 0.0, stop);
+  ASSERT_GE(centred, 0);
+  ASSERT_GE(filtered, 0);
+  // Within a step of the stop (mode changes wait for a step's end): 0.3 s at 25 fps.
+  EXPECT_LE(std::abs(centred - stop), 8) << "centred window: standing from frame " << centred;
+  // The filtered speed takes longer to fall: the stop comes later.
+  EXPECT_GT(filtered, centred) << "tracker's speed: standing from frame " << filtered;
+}
+
+// Frames where the tracker lost the person carry no evidence and are not reported, in streaming
+// or whole-sequence output, while the track keeps one life across them.
+TEST(Decoder, LostFramesAreNeitherDecodedNorReported)
+{
+  REQUIRE_MODEL(model);
+  DecoderParams params;
+  params.keep_sequence = true;
+  LocomotionDecoder decoder(model, test_camera(), kFps, params);
+  std::vector<DecodedFrame> all;
+  for (int f = 0; f < 60; ++f) {
+    TrackObservation t = person(1, f, 1.4);
+    t.lost = f >= 20 && f < 30;
+    append(all, decoder.push(f, {t, person(2, f, 0.0, {2, 9})}));
+  }
+  append(all, decoder.finish());
+  ASSERT_EQ(all.size(), 60u);
+  for (const DecodedFrame &d : all) {
+    const bool lost = d.frame >= 20 && d.frame < 30;
+    EXPECT_EQ(find_track(d, 1) == nullptr, lost) << "frame " << d.frame;
+    EXPECT_NE(find_track(d, 2), nullptr) << "frame " << d.frame;
+    if (const DecodedTrack *t = find_track(d, 1); t && d.frame > 10)
+      EXPECT_EQ(t->mode, Mode::Walk) << "frame " << d.frame;
+  }
+  const std::vector<DecodedFrame> whole = decoder.whole_sequence(false);
+  ASSERT_EQ(whole.size(), 60u);
+  for (const DecodedFrame &d : whole)
+    EXPECT_EQ(find_track(d, 1) == nullptr, d.frame >= 20 && d.frame < 30) << "frame " << d.frame;
+}
+
+// Standing's own template: legs that move count against standing even where no moving template
+// fits well, and still legs count for it, whatever the moving templates' distances.
+TEST(Decoder, StandTemplateWeighsTheLegsMotion)
+{
+  DecoderParams params;
+  TemplateMatch m;
+  m.valid_samples = m.samples = 200;
+  const auto best_moving = [](const std::array<double, kStates> &ll) {
+    return *std::max_element(ll.begin(), ll.begin() + 2 * kPhases);
+  };
+  // A walker whose gait no template fits well (D = 0.55), legs clearly moving (D_still = 0.95).
+  m.distance.fill(0.55);
+  m.still_distance = 0.95;
+  auto ll = template_log_likelihood(&m, params);
+  EXPECT_GT(best_moving(ll), ll[kStandState]);
+  params.stand = StandLikelihood::Fixed; // the paper's P(o | stand) = 1 takes them for standing
+  ll = template_log_likelihood(&m, params);
+  EXPECT_LT(best_moving(ll), ll[kStandState]);
+  EXPECT_EQ(ll[kStandState], 0.0);
+  // Still legs (D_still = 0.2) against templates that expect motion (D = 0.8).
+  params.stand = StandLikelihood::StillTemplate;
+  m.distance.fill(0.8);
+  m.still_distance = 0.2;
+  ll = template_log_likelihood(&m, params);
+  EXPECT_GT(ll[kStandState], best_moving(ll));
+  // Too few valid samples: no evidence at all.
+  m.valid_samples = params.min_samples - 1;
+  ll = template_log_likelihood(&m, params);
+  for (double v : ll)
+    EXPECT_EQ(v, 0.0);
+}
+
+// The reported confidence is the posterior of the decided mode; the state's (mode and phase)
+// is phase_confidence, never larger. Without flow a walker's phase is uncertain, its mode not.
+TEST(Decoder, ConfidenceIsTheModePosterior)
+{
+  REQUIRE_MODEL(model);
+  LocomotionDecoder decoder(model, test_camera(), kFps);
+  std::vector<DecodedFrame> all;
+  for (int f = 0; f < 80; ++f)
+    append(all, decoder.push(f, {person(1, f, 1.4)}));
+  append(all, decoder.finish());
+  for (const DecodedFrame &d : all) {
+    ASSERT_EQ(d.tracks.size(), 1u);
+    const DecodedTrack &t = d.tracks[0];
+    EXPECT_GE(t.confidence + 1e-12, t.phase_confidence) << "frame " << d.frame;
+    if (d.frame >= 25) {
+      EXPECT_EQ(t.mode, Mode::Walk) << "frame " << d.frame;
+      EXPECT_GT(t.confidence, 0.9) << "frame " << d.frame;
+      EXPECT_LT(t.phase_confidence, 0.5) << "frame " << d.frame;
+    }
+  }
 }

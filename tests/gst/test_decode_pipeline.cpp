@@ -1,6 +1,7 @@
 // The whole chain with real gst-launch-1.0 on a rendered walk → stand → run scene: modes and
 // phases against the scene's truth, the bus messages, the JSON Lines and BVH outputs.
 #include <glib.h>
+#include "../common/test_data.hpp"
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
 #include <gst/video/video.h>
@@ -107,9 +108,7 @@ std::vector<cv::Mat> pull_frames(const std::string &launch, std::string &error)
 // mode changes, and writes every frame to JSON Lines and the motion to a readable BVH file.
 TEST(DecodePipeline, WalkStandRunIsRecognised)
 {
-  const std::string shared = env("LOCOMOTION_SHARED_DIR");
-  if (shared.empty() || !fs::exists(shared + "/mocap/cmu"))
-    GTEST_SKIP() << "../shared/mocap is not there: the scene cannot be rendered";
+  REQUIRE_MOCAP();
   const fs::path dir = fs::path(env("LOCOMOTION_BUILD_DIR")) / "tests" / "decode-walk-stand-run";
   fs::remove_all(dir);
   fs::create_directories(dir);
@@ -160,10 +159,10 @@ TEST(DecodePipeline, WalkStandRunIsRecognised)
   std::printf("offline smoothed: %d frames, mode accuracy %.3f, phase median %.2f, within +-1 "
               "%.3f\n",
               off.scored, off.mode_accuracy, off.phase.median, off.phase.within1);
-  // Measured: 102 frames scored, mode accuracy 0.765 streaming and offline, phases within ±1
-  // 0.867 streaming and 0.844 offline smoothed. Modes are late here: on this small 320×240 view
-  // the tracker loses the feet when the person stops and keeps them walking away for half a
-  // second, and takes as long to see the run start (README, "Accuracy").
+  // Measured: 101 frames scored, mode accuracy 0.901 streaming and offline, phases within ±1
+  // 0.922 streaming and 0.824 offline smoothed (0.765 / 0.867 with the tracker's speed and
+  // P(o | stand) = 1). The stop is decided 0.3 s late: on this small 320×240 view the tracker
+  // loses the feet when the person stops.
   EXPECT_GT(s.scored, int(truth.size()) / 2) << "the person is decoded most of the time";
   EXPECT_GE(s.mode_accuracy, 0.6);
   EXPECT_GE(s.phase.within1, 0.7);
@@ -173,8 +172,9 @@ TEST(DecodePipeline, WalkStandRunIsRecognised)
     EXPECT_GT(s.confusion[size_t(m)][size_t(m)], 0) << "mode " << m << " recognised somewhere";
 
   // While the person walks and is decoded as walking, the phase moves forward: the mean step
-  // per frame is positive and not above the model's 16 / (1.078 s × 25 fps) = 0.59 phases by
-  // much (measured 0.29 over 24 frames).
+  // per frame is positive and not above the model's 16 / (1.047 s × 25 fps) = 0.61 phases by
+  // much (measured 0.53 over 40 frames). A step of half a cycle (the fixed-lag decision swapping
+  // the legs) counts forward: the chain only moves on, so it went round.
   double steps = 0;
   int pairs = 0;
   for (size_t i = 1; i < decoded.size(); ++i) {
@@ -184,7 +184,7 @@ TEST(DecodePipeline, WalkStandRunIsRecognised)
     if (a.id != b.id || a.mode != locomotion::Mode::Walk || b.mode != locomotion::Mode::Walk ||
         truth[i].tracks.empty() || truth[i].tracks[0].mode != locomotion::Mode::Walk)
       continue;
-    const int step = ((b.phase - a.phase) % 16 + 16 + 8) % 16 - 8; // in [-8, 8)
+    const int step = ((b.phase - a.phase) % 16 + 16 + 7) % 16 - 7; // in [-7, 8]
     steps += step;
     ++pairs;
   }
@@ -219,9 +219,7 @@ TEST(DecodePipeline, WalkStandRunIsRecognised)
 // legs are: around most true hip, knee and ankle positions some pixels changed colour.
 TEST(DecodePipeline, OverlayDrawsTheSkeletonOnThePerson)
 {
-  const std::string shared = env("LOCOMOTION_SHARED_DIR");
-  if (shared.empty() || !fs::exists(shared + "/mocap/cmu"))
-    GTEST_SKIP() << "../shared/mocap is not there: the scene cannot be rendered";
+  REQUIRE_MOCAP();
   const fs::path dir = fs::path(env("LOCOMOTION_BUILD_DIR")) / "tests" / "decode-overlay";
   fs::remove_all(dir);
   fs::create_directories(dir);

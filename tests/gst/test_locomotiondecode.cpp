@@ -4,6 +4,7 @@
 #include <gst/gst.h>
 #include <gst/locomotion/locomotion.h>
 #include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
 #include <locomotion/synth_truth.hpp>
 
 #include <cstdlib>
@@ -11,6 +12,7 @@
 #include <fstream>
 #include <iterator>
 #include <string>
+#include <tuple>
 #include <vector>
 
 namespace fs = std::filesystem;
@@ -37,8 +39,9 @@ fs::path temp_dir(const std::string &name)
   return dir;
 }
 
-// A frame i of one person walking along +X at 1.4 m/s, 8 m in front of the default camera.
-GstBuffer *frame(int i, bool with_track = true)
+// A frame i of one person walking along +X at 1.4 m/s, 8 m in front of the default camera
+// (lost: the tracker only predicts where they are).
+GstBuffer *frame(int i, bool with_track = true, bool lost = false)
 {
   GstBuffer *buf = gst_buffer_new_allocate(nullptr, kWidth * kHeight, nullptr);
   gst_buffer_memset(buf, 0, 90, kWidth * kHeight);
@@ -47,7 +50,7 @@ GstBuffer *frame(int i, bool with_track = true)
   if (with_track) {
     GstLocoTrack t{};
     t.tracking_id = 7;
-    t.status = GST_LOCO_TRACK_CONFIRMED;
+    t.status = lost ? GST_LOCO_TRACK_LOST : GST_LOCO_TRACK_CONFIRMED;
     t.x = 100 + i;
     t.y = 60;
     t.w = 30;
@@ -138,6 +141,55 @@ TEST(LocomotionDecode, HoldsLatencyFramesAndFlushesAtEos)
     gst_event_unref(e);
   }
   EXPECT_TRUE(eos);
+}
+
+// Frames where the tracker lost the person are not decoded as a person: no state, no JSON
+// record; the frames themselves pass, and the person is decoded again when seen.
+TEST(LocomotionDecode, LostTracksAreNotReported)
+{
+  const fs::path dir = temp_dir("lost");
+  const std::string json = (dir / "out.jsonl").string();
+  Harness t("latency=3 json-location=\"" + json + "\"");
+  gst_harness_set_src_caps_str(t.h, kCaps);
+  for (int i = 0; i < 30; ++i)
+    ASSERT_EQ(gst_harness_push(t.h, frame(i, true, i >= 10 && i < 16)), GST_FLOW_OK);
+  ASSERT_TRUE(gst_harness_push_event(t.h, gst_event_new_eos()));
+  ASSERT_EQ(gst_harness_buffers_received(t.h), 30u);
+  for (int i = 0; i < 30; ++i) {
+    GstBuffer *b = gst_harness_pull(t.h);
+    const GstLocoStateMeta *m = gst_buffer_get_loco_state_meta(b);
+    const guint states = m ? m->n_states : 0;
+    EXPECT_EQ(states, i >= 10 && i < 16 ? 0u : 1u) << "frame " << i;
+    gst_buffer_unref(b);
+  }
+  std::ifstream in(json);
+  std::string line;
+  int lines = 0;
+  while (std::getline(in, line)) {
+    const auto j = nlohmann::json::parse(line);
+    const int f = j["frame"].get<int>();
+    EXPECT_EQ(j["tracks"].size(), f >= 10 && f < 16 ? 0u : 1u) << "frame " << f;
+    ++lines;
+  }
+  EXPECT_EQ(lines, 30) << "a line for every frame, lost or not";
+}
+
+// The decoder's switches read back as set.
+TEST(LocomotionDecode, SpeedWindowAndStandTemplateReadBack)
+{
+  for (const auto &[props, want_window, want_stand] :
+       {std::tuple{"speed-window=0.25 stand-template=false", 0.25, false},
+        std::tuple{"", 0.6, true}}) {
+    Harness t(props);
+    GstElement *e = gst_harness_find_element(t.h, "locomotiondecode");
+    ASSERT_NE(e, nullptr);
+    gdouble window = -1;
+    gboolean stand = !want_stand;
+    g_object_get(e, "speed-window", &window, "stand-template", &stand, NULL);
+    EXPECT_DOUBLE_EQ(window, want_window) << props;
+    EXPECT_EQ(bool(stand), want_stand) << props;
+    gst_object_unref(e);
+  }
 }
 
 // The latency query adds the held frames' duration; latency=0 holds nothing.

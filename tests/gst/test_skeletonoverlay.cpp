@@ -3,6 +3,7 @@
 // switches, the one warning without metas, the inset and timeline areas, model-only, and the
 // true poses of a generated scene.
 #include "loco_test_utils.hpp"
+#include "../common/test_data.hpp"
 
 #include <gst/check/gstharness.h>
 #include <gst/locomotion/locomotion.h>
@@ -374,6 +375,22 @@ TEST(SkeletonOverlay, EverySwitchOffLeavesTheFrameUnchanged)
   gst_harness_teardown(h);
 }
 
+// A lost track's box is the tracker's prediction, often on empty ground: nothing is drawn.
+TEST(SkeletonOverlay, LostTracksAreNotDrawn)
+{
+  const GstVideoInfo info = padded_info(GST_VIDEO_FORMAT_BGRx);
+  GstHarness *h = overlay_harness("", info);
+  const cv::Mat scene = make_background(cv::Size(kW, kH), 5);
+  GstBuffer *in = buffer_of(scene, info);
+  GstLocoTrack t = known_track();
+  t.status = GST_LOCO_TRACK_LOST;
+  gst_buffer_add_loco_track_meta(in, &t, 1);
+  GstBuffer *out = gst_harness_push_and_pull(h, in);
+  EXPECT_EQ(pixels_differing(scene, bgr_of(out, info), cv::Rect(), 0), 0);
+  gst_buffer_unref(out);
+  gst_harness_teardown(h);
+}
+
 TEST(SkeletonOverlay, WithoutMetasFramesPassUnchangedWithOneWarning)
 {
   const GstVideoInfo info = padded_info(GST_VIDEO_FORMAT_NV12);
@@ -524,11 +541,8 @@ TEST(SkeletonOverlay, MaskTintStaysOnTheForeground)
 
 TEST(SkeletonOverlay, GeneratedSceneSkeletonSitsOnTheTrueJoints)
 {
-  const char *shared = std::getenv("LOCOMOTION_SHARED_DIR");
+  REQUIRE_MOCAP();
   const char *source = std::getenv("LOCOMOTION_SOURCE_DIR");
-  if (!shared || !source || !fs::exists(fs::path(shared) / "mocap" / "cmu"))
-    GTEST_SKIP() << "LOCOMOTION_SHARED_DIR (with mocap/cmu) and LOCOMOTION_SOURCE_DIR are "
-                    "needed to render tests/scenes/walk_small.json: run through meson test";
   locomotion::Scene scene =
       locomotion::load_scene((fs::path(source) / "tests" / "scenes" / "walk_small.json").string());
   scene.duration = 1.2; // 30 frames are plenty

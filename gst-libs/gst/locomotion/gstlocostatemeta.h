@@ -19,7 +19,8 @@ G_BEGIN_DECLS
  * @phase: 0-15 within walking or running, 0 when standing
  * @state: 0-15 walking, 16-31 running, 32 standing (the paper's numbering)
  * @phi: continuous phase in [0, 1) of the gait cycle (0 when standing)
- * @confidence: 0..1, how much the decision is preferred over the alternatives
+ * @confidence: 0..1, the posterior probability of the decided mode (walk, run or stand, whatever
+ *   the phase) given the frames the decoder saw
  * @joints3d: world positions of the decoded pose's joints, metres (world frame, Z up), indexed
  *   by #GstLocoJoint
  * @joints2d: the same joints projected into the frame, pixels of the frame the meta is on
