@@ -1,17 +1,19 @@
 #!/bin/sh
 # Decoding accuracy on every benchmark scene (bench/scenes/*.json): renders the scene if needed,
-# runs the whole chain bgsub ! humantrack ! motionflow ! locomotiondecode with gst-launch-1.0,
-# with latency 0 and with the default latency (phase smoothing on), and prints per scene a
-# Markdown table (locomotion-decode-score) with a row per configuration: latency 0, default
-# latency, offline (whole-sequence Viterbi at EOS), offline + smoothed phase. The first row scores
-# the truth against itself, a check of the scoring (it must read 100 %).
+# runs the whole chain bgsub ! humantrack ! motionflow once with gst-launch-1.0, its flow through
+# a tee to a locomotiondecode with latency 0 and one with the default latency (phase smoothing
+# on), and prints per scene a Markdown table (locomotion-decode-score) with a row per
+# configuration: latency 0, default latency, offline (whole-sequence Viterbi at EOS), offline +
+# smoothed phase. The first row scores the truth against itself, a check of the scoring (it must
+# read 100 %). With DECODE_BENCH_COMPARE="PROPERTIES" set, a third locomotiondecode with those
+# properties (e.g. "model=old.json stand-template=false speed-window=0") adds a row "compared".
 # Usage: bench/decode-bench.sh [BUILD_DIR] [OUT_DIR] [SCENE...]
 #   BUILD_DIR  meson build folder (default: build)
 #   OUT_DIR    one folder per scene with the video, truth and decoded files
 #              (default: BUILD_DIR/bench-scenes, shared with render-scenes.sh and track-bench.sh)
 #   SCENE      names of bench/scenes/*.json to run, without .json (default: all)
-# The motion capture comes from $LOCOMOTION_SHARED_DIR/mocap (default: ../shared next to the
-# source tree).
+# The motion capture comes from data/mocap (the shipped CMU clips) and $LOCOMOTION_SHARED_DIR/mocap
+# (default: ../shared next to the source tree: the Xia and SFU clips some scenes use).
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 source_dir=$(dirname "$here")
@@ -20,6 +22,8 @@ out=${2:-"$build/bench-scenes"}
 if [ $# -gt 2 ]; then shift 2; else set --; fi
 : "${LOCOMOTION_SHARED_DIR:=$(dirname "$source_dir")/shared}"
 export LOCOMOTION_SHARED_DIR
+: "${LOCOMOTION_MOCAP_PATH:=$source_dir/data/mocap}"
+export LOCOMOTION_MOCAP_PATH
 export GST_PLUGIN_PATH="$build/gst${GST_PLUGIN_PATH:+:$GST_PLUGIN_PATH}"
 
 fail() {
@@ -47,17 +51,25 @@ scene_fps() {
   echo "${fps:-25}"
 }
 
-# run_chain SCENE_DIR LOG PROPERTY...: the whole chain on a scene folder's video, the given
-# properties set on locomotiondecode, gst-launch's output in LOG.
+# run_chain SCENE_DIR LOG: the whole chain on a scene folder's video, gst-launch's output in LOG;
+# writes decode-lat0.jsonl, decode-offline.jsonl, decode-default.jsonl,
+# decode-offline-smooth.jsonl (and decode-compare.jsonl) into SCENE_DIR.
 run_chain() {
-  chain_dir=$1
+  d=$1
   chain_log=$2
-  shift 2
-  if ! gst-launch-1.0 -q filesrc location="$chain_dir/video.avi" ! decodebin ! videoconvert ! \
-    bgsub ! humantrack camera="$chain_dir/camera.yml" ! motionflow ! locomotiondecode "$@" ! \
-    fakesink >"$chain_log" 2>&1; then
-    echo "decode-bench.sh: the chain failed on $chain_dir (locomotiondecode $*);" \
-      "last lines of $chain_log:" >&2
+  compare=""
+  [ -z "${DECODE_BENCH_COMPARE:-}" ] ||
+    compare="t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode $DECODE_BENCH_COMPARE json-location=$d/decode-compare.jsonl ! fakesink"
+  # shellcheck disable=SC2086 # $compare is words of the pipeline
+  if ! gst-launch-1.0 -q filesrc location="$d/video.avi" ! decodebin ! videoconvert ! \
+    bgsub ! humantrack camera="$d/camera.yml" ! motionflow ! tee name=t \
+    t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode latency=0 \
+    json-location="$d/decode-lat0.jsonl" offline-json-location="$d/decode-offline.jsonl" ! fakesink \
+    t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode \
+    json-location="$d/decode-default.jsonl" smooth-phase=true \
+    offline-json-location="$d/decode-offline-smooth.jsonl" ! fakesink $compare \
+    >"$chain_log" 2>&1; then
+    echo "decode-bench.sh: the chain failed on $d; last lines of $chain_log:" >&2
     tail -n 20 "$chain_log" >&2
     return 1
   fi
@@ -94,26 +106,27 @@ for scene in "$@"; do
     status=1
   [ "$have_decoder" = yes ] || { status=3; continue; }
   rm -f "$dir"/decode-lat0.jsonl "$dir"/decode-offline.jsonl "$dir"/decode-default.jsonl \
-    "$dir"/decode-offline-smooth.jsonl
-  if ! run_chain "$dir" "$dir/decode-lat0.log" latency=0 \
-    json-location="$dir/decode-lat0.jsonl" offline-json-location="$dir/decode-offline.jsonl"; then
+    "$dir"/decode-offline-smooth.jsonl "$dir"/decode-compare.jsonl
+  if ! run_chain "$dir" "$dir/decode.log"; then
     status=1
     continue
   fi
-  if ! run_chain "$dir" "$dir/decode-default.log" json-location="$dir/decode-default.jsonl" \
-    smooth-phase=true offline-json-location="$dir/decode-offline-smooth.jsonl"; then
-    status=1
-    continue
-  fi
-  for run in "lat0:latency 0" "default:default latency" "offline:offline" \
-    "offline-smooth:offline + smooth phase"; do
+  runs="lat0:latency 0
+default:default latency
+offline:offline
+offline-smooth:offline + smooth phase"
+  [ -z "${DECODE_BENCH_COMPARE:-}" ] || runs="$runs
+compare:compared ($DECODE_BENCH_COMPARE)"
+  while IFS= read -r run; do
     file="$dir/decode-${run%%:*}.jsonl"
     if [ ! -s "$file" ]; then
       echo "decode-bench.sh: $file was not written by locomotiondecode" >&2
       status=1
       continue
     fi
-    "$score" "$dir/truth.jsonl" "$file" --fps "$fps" --label "${run#*:}" || status=1
-  done
+    "$score" "$dir/truth.jsonl" "$file" --fps "$fps" --label "${run#*:}" </dev/null || status=1
+  done <<EOF_RUNS
+$runs
+EOF_RUNS
 done
 exit $status

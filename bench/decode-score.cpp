@@ -21,17 +21,20 @@ const char *const kUsage =
     "usage:\n"
     "  locomotion-decode-score TRUTH.jsonl DECODED.jsonl [--fps F] [--label TEXT]\n"
     "      Prints one Markdown table row: label, scored person-frames, mode accuracy %, phase\n"
-    "      error median and 90th percentile (phases), exact %, within one phase %, and the\n"
-    "      confusion matrix as W:w/r/s R:w/r/s S:w/r/s (rows true mode, columns decoded).\n"
+    "      error median and 90th percentile (phases), exact %, within one and two phases %,\n"
+    "      errors of exactly half a cycle (legs swapped), how often decisions of confidence\n"
+    "      >= 0.8 had the true mode (and how many there were), unmatched truth frames, and\n"
+    "      the confusion matrix as W:w/r/s R:w/r/s S:w/r/s (rows true mode, columns decoded).\n"
     "      --fps    the scene's frame rate (default 25): sets the 0.3 s windows left out around\n"
     "               true mode changes and the first second of every decoded track\n"
     "      --label  the row's first cell (default: DECODED.jsonl's file name)\n"
     "  locomotion-decode-score --header\n"
     "      Prints the table's header and separator rows.\n";
 
-const char *const kHeader = "| run | scored | mode % | phase median | phase p90 | exact % | "
-                            "±1 % | unmatched | confusion (true W R S: decoded w/r/s) |\n"
-                            "|---|---:|---:|---:|---:|---:|---:|---:|---|\n";
+const char *const kHeader =
+    "| run | scored | mode % | phase median | phase p90 | exact % | ±1 % | ±2 % | half-cycle | "
+    "confidence ≥ 0.8: right % (n) | unmatched | confusion (true W R S: decoded w/r/s) |\n"
+    "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
 
 int usage_error(const std::string &msg)
 {
@@ -98,9 +101,16 @@ int main(int argc, char **argv)
     if (decoded.empty())
       throw std::runtime_error(decoded_path + ": no frames (did the decoder run to the end?)");
     const DecodeScores s = score_decoding(truth, decoded, params);
-    std::printf("| %s | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %d | %s |\n", label.c_str(),
-                s.scored, 100 * s.mode_accuracy, s.phase.median, s.phase.p90, 100 * s.phase.exact,
-                100 * s.phase.within1, s.unmatched, confusion_text(s).c_str());
+    int sure = 0, sure_right = 0;
+    for (size_t b = 8; b < s.confidence_count.size(); ++b) {
+      sure += s.confidence_count[b];
+      sure_right += s.confidence_right[b];
+    }
+    std::printf(
+        "| %s | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %d | %.1f (%d) | %d | %s |\n",
+        label.c_str(), s.scored, 100 * s.mode_accuracy, s.phase.median, s.phase.p90,
+        100 * s.phase.exact, 100 * s.phase.within1, 100 * s.phase.within2, s.phase.half_cycle,
+        sure > 0 ? 100.0 * sure_right / sure : 0.0, sure, s.unmatched, confusion_text(s).c_str());
   } catch (const std::exception &e) {
     std::fprintf(stderr, "locomotion-decode-score: %s (truth %s, decoded %s)\n", e.what(),
                  truth_path.c_str(), decoded_path.c_str());

@@ -14,3 +14,7 @@ executable('locomotion-template-bench', 'template-bench.cpp',
 # Decoding accuracy: one Markdown row per decoded file (bench/decode-bench.sh runs it).
 executable('locomotion-decode-score', 'decode-score.cpp',
   dependencies : [locomotion_core_dep])
+
+# Tracking and walk/stand accuracy on real footage with box truth (bench/real-bench.sh runs it).
+executable('locomotion-real-score', 'real-score.cpp',
+  dependencies : [locomotion_core_dep])

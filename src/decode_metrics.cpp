@@ -130,7 +130,7 @@ DecodeScores score_decoding(const std::vector<TruthFrame> &truth,
   AssignmentSolver solver;
   std::map<int, int> first_seen; // decoded id -> first frame it appears in
   std::vector<double> phase_errors;
-  int mode_right = 0, exact = 0, within1 = 0;
+  int mode_right = 0, exact = 0, within1 = 0, within2 = 0;
   for (size_t f = 0; f < truth.size(); ++f) {
     const TruthFrame &tf = truth[f];
     const TruthFrame &df = decoded[f];
@@ -153,6 +153,11 @@ DecodeScores score_decoding(const std::vector<TruthFrame> &truth,
         continue;
       ++s.scored;
       ++s.confusion[size_t(t.mode)][size_t(d.mode)];
+      if (std::isfinite(d.confidence)) {
+        const size_t bin = size_t(std::clamp(int(d.confidence * 10), 0, 9));
+        ++s.confidence_count[bin];
+        s.confidence_right[bin] += t.mode == d.mode;
+      }
       if (t.mode != d.mode)
         continue;
       ++mode_right;
@@ -162,6 +167,8 @@ DecodeScores score_decoding(const std::vector<TruthFrame> &truth,
       phase_errors.push_back(double(e));
       exact += e == 0;
       within1 += e <= 1;
+      within2 += e <= 2;
+      s.phase.half_cycle += e == kPhases / 2;
     }
   }
   s.mode_accuracy = s.scored > 0 ? double(mode_right) / s.scored : 0.0;
@@ -171,6 +178,7 @@ DecodeScores score_decoding(const std::vector<TruthFrame> &truth,
     s.phase.p90 = quantile(phase_errors, 0.9);
     s.phase.exact = double(exact) / s.phase.count;
     s.phase.within1 = double(within1) / s.phase.count;
+    s.phase.within2 = double(within2) / s.phase.count;
   }
   return s;
 }

@@ -23,9 +23,16 @@ double median(std::vector<double> v)
 
 } // namespace
 
+double box_iou(const cv::Rect2d &a, const cv::Rect2d &b)
+{
+  const double inter = (a & b).area();
+  const double uni = a.area() + b.area() - inter;
+  return uni > 0 ? inter / uni : 0.0;
+}
+
 TrackingScores score_tracking(const std::vector<TruthFrame> &truth,
                               const std::vector<std::vector<ObservedTrack>> &observed,
-                              const TrackingScoreParams &p)
+                              const TrackingScoreParams &p, TrackMatches *matches)
 {
   if (truth.size() != observed.size())
     throw std::invalid_argument("score_tracking: " + std::to_string(truth.size()) +
@@ -40,6 +47,19 @@ TrackingScores score_tracking(const std::vector<TruthFrame> &truth,
   std::map<int, int> truth_count, track_count;
   std::vector<double> ground_err, speed_err, height_err;
   const double reach2 = p.match_distance_m * p.match_distance_m;
+  const bool by_box = p.match_iou > 0;
+  // A pair's cost: its ground distance, or 1 − IoU of the boxes; beyond reach it is infinite.
+  const auto pair_cost = [&](const TruthTrack &t, const ObservedTrack &o) {
+    if (by_box) {
+      const double iou = box_iou(cv::Rect2d(t.bbox), o.bbox);
+      return iou >= p.match_iou ? 1.0 - iou : INFINITY;
+    }
+    const double d2 = (t.ground - o.ground).squaredNorm();
+    return d2 <= reach2 ? std::sqrt(d2) : INFINITY;
+  };
+  const double max_cost = by_box ? 1.0 - p.match_iou : p.match_distance_m;
+  if (matches)
+    matches->assign(truth.size(), {});
 
   for (size_t f = size_t(std::max(0, p.skip_frames)); f < truth.size(); ++f) {
     ++s.frames;
@@ -50,18 +70,20 @@ TrackingScores score_tracking(const std::vector<TruthFrame> &truth,
     cost.assign(size_t(rows) * cols, INFINITY);
     for (int i = 0; i < rows; ++i)
       for (int j = 0; j < cols; ++j) {
-        const double d2 = (ts[i].ground - os[j].ground).squaredNorm();
-        if (d2 > reach2)
+        const double c = pair_cost(ts[i], os[j]);
+        if (!std::isfinite(c))
           continue;
         const auto it = last_match.find(ts[i].id);
         const bool kept = it != last_match.end() && it->second == os[j].id;
-        cost[size_t(i) * cols + j] = kept ? 0.0 : std::sqrt(d2) + 1e-6;
+        cost[size_t(i) * cols + j] = kept ? 0.0 : c + 1e-6;
       }
     if (rows > 0 && cols > 0)
-      solver.solve(cost, rows, cols, p.match_distance_m + 1.0, match);
+      solver.solve(cost, rows, cols, max_cost + 1.0, match);
     else
       match.assign(size_t(rows), -1);
     std::vector<char> used(size_t(cols), 0), dont_care_track(size_t(cols), 0);
+    if (matches)
+      (*matches)[f].assign(size_t(rows), -1);
     for (int i = 0; i < rows; ++i) {
       const bool counts = ts[i].visible >= p.min_visible;
       const int j =
@@ -78,6 +100,8 @@ TrackingScores score_tracking(const std::vector<TruthFrame> &truth,
         continue;
       }
       used[j] = 1;
+      if (matches)
+        (*matches)[f][size_t(i)] = j;
       const auto it = last_match.find(ts[i].id);
       if (it != last_match.end() && it->second != os[j].id)
         ++s.id_switches;

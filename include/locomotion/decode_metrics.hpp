@@ -27,6 +27,8 @@ struct PhaseErrorStats {
   int count = 0;                 // frames scored for phase
   double median = 0, p90 = 0;    // in phases: min(|d| mod 16, 16 - |d| mod 16), linear quantiles
   double exact = 0, within1 = 0; // fractions of count with error 0 and error <= 1
+  double within2 = 0;            // fraction with error <= 2
+  int half_cycle = 0;            // frames with an error of exactly 8: the legs swapped
 };
 
 // Scores over all scored person-frames.
@@ -36,6 +38,9 @@ struct DecodeScores {
   double mode_accuracy = 0; // over scored frames (0 when none)
   std::array<std::array<int, 3>, 3> confusion{}; // [true mode][decoded mode], walk, run, stand
   PhaseErrorStats phase;
+  // Reliability of the decoded confidence: per bin of 0.1, the scored frames whose confidence
+  // fell in it and how many of them had the true mode.
+  std::array<int, 10> confidence_count{}, confidence_right{};
 };
 
 // Circular distance between two phases 0-15: 15 vs 0 is 1.

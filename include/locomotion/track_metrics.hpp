@@ -5,6 +5,7 @@
 #include "locomotion/synth_truth.hpp"
 
 #include <Eigen/Core>
+#include <opencv2/core.hpp>
 
 #include <vector>
 
@@ -17,12 +18,16 @@ struct ObservedTrack {
   Eigen::Vector2d ground = Eigen::Vector2d::Zero(); // m
   double height = 0;                                // m
   double speed = 0;                                 // m/s
+  cv::Rect2d bbox;                                  // px (read when matching by box overlap)
 };
 
 // How the scoring counts.
 struct TrackingScoreParams {
   // A truth and a track closer than this on the ground (m) may match.
   double match_distance_m = 1.0;
+  // > 0: match image boxes instead, a pair counting where their intersection over union is at
+  // least this (0.5 is the MOT Challenge's rule, for real footage whose truth has only boxes).
+  double match_iou = 0;
   // Truth people less visible than this are "don't care": missing them is no miss, and a track
   // on them is no false positive.
   double min_visible = 0.5;
@@ -41,13 +46,21 @@ struct TrackingScores {
   double median_ground_error_m = 0, median_speed_error_mps = 0, median_height_error_m = 0;
 };
 
+// Per scored frame, the observed index matched to each truth track (-1: none, or don't care).
+using TrackMatches = std::vector<std::vector<int>>;
+
 // Scores observed[i] against truth[i] (same length). Per frame, truths and tracks are matched
 // by the Hungarian method on ground distance, keeping last frame's pairs while still in reach
 // (CLEAR MOT, Bernardin & Stiefelhagen 2008); IDF1 takes the best one-to-one map of truth ids to
-// track ids over the whole sequence (Ristani et al. 2016). Throws std::invalid_argument when the
-// lengths differ.
+// track ids over the whole sequence (Ristani et al. 2016). With match_iou the cost of a pair is
+// 1 − IoU of the boxes. matches, when given, gets one row per truth frame (empty for skipped
+// frames). Throws std::invalid_argument when the lengths differ.
 TrackingScores score_tracking(const std::vector<TruthFrame> &truth,
                               const std::vector<std::vector<ObservedTrack>> &observed,
-                              const TrackingScoreParams &params = {});
+                              const TrackingScoreParams &params = {},
+                              TrackMatches *matches = nullptr);
+
+// Intersection over union of two boxes (0 when either is empty).
+double box_iou(const cv::Rect2d &a, const cv::Rect2d &b);
 
 } // namespace locomotion
