@@ -119,23 +119,46 @@ LocomotionDecoder::LocomotionDecoder(const LocomotionModel &model, const Camera 
   speed_half_window_ = half >= 1 ? std::min(half, params.latency) : 0;
 }
 
-void LocomotionDecoder::push_oldest(TrackState &ts)
+std::array<double, kStates> LocomotionDecoder::evidence(const TrackState &ts, size_t k) const
 {
   const int h = speed_half_window_;
   const size_t n = ts.recent.size();
-  const size_t k = n - size_t(ts.unpushed);
   const Sample &s = ts.recent[k];
   std::array<double, kStates> ll = s.template_ll;
-  if (!s.lost) {
-    // The speed: centred on this frame where the frames after it are here, else the tracker's.
-    const double centred = h > 0 ? window_speed(ts.recent, k >= size_t(h) ? k - size_t(h) : 0,
-                                                std::min(n - 1, k + size_t(h)), fps_)
-                                 : NAN;
-    add_speed_log_likelihood(ll, std::max(0.0, std::isfinite(centred) ? centred : s.tracker_speed),
-                             prior_);
-  }
+  if (s.lost)
+    return ll;
+  // The speed over the frames within h of this one that have come (centred once h later frames
+  // are here), else the tracker's.
+  const double centred = h > 0 ? window_speed(ts.recent, k >= size_t(h) ? k - size_t(h) : 0,
+                                              std::min(n - 1, k + size_t(h)), fps_)
+                               : NAN;
+  add_speed_log_likelihood(ll, std::max(0.0, std::isfinite(centred) ? centred : s.tracker_speed),
+                           prior_);
+  return ll;
+}
+
+void LocomotionDecoder::push_oldest(TrackState &ts)
+{
+  const std::array<double, kStates> ll = evidence(ts, ts.recent.size() - size_t(ts.unpushed));
   ts.viterbi.push(ll.data());
   --ts.unpushed;
+}
+
+Decision LocomotionDecoder::decide(TrackState &ts, int lag)
+{
+  if (ts.unpushed == 0)
+    return ts.viterbi.decide(lag);
+  // The frames whose speed window is not complete yet go in with the speed measured so far, for
+  // this decision only: the decision sees as far ahead as the latency allows.
+  ts.viterbi.mark(ts.mark);
+  const size_t n = ts.recent.size();
+  for (size_t k = n - size_t(ts.unpushed); k < n; ++k) {
+    const std::array<double, kStates> ll = evidence(ts, k);
+    ts.viterbi.push(ll.data());
+  }
+  const Decision d = ts.viterbi.decide(lag);
+  ts.viterbi.rewind(ts.mark);
+  return d;
 }
 
 const TemplateMatch *LocomotionDecoder::last_match(int id) const
@@ -198,11 +221,9 @@ void LocomotionDecoder::release_front(DecodedFrame &out)
   out.tracks.clear();
   for (Slot &s : h.slots) {
     if (!s.done) {
-      const TrackState &ts = tracks_.at(s.decided.track.id);
-      // The track's newest frame is the newest pushed: the lag is the frame distance, less the
-      // frames whose evidence still waits for the speed window.
-      const int lag = int(next_frame_ - 1 - h.frame) - ts.unpushed;
-      const Decision dec = ts.viterbi.decide(lag);
+      TrackState &ts = tracks_.at(s.decided.track.id);
+      // The track's newest frame is the newest pushed: the lag is the frame distance.
+      const Decision dec = decide(ts, int(next_frame_ - 1 - h.frame));
       fill(s.decided, dec.state, dec, phase_centre(dec.state));
       s.done = true;
     }
@@ -276,7 +297,7 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
     auto it = tracks_.find(t.id);
     if (it == tracks_.end()) {
       const TrackState fresh{
-          ViterbiDecoder(hfsm_, history), frame, {}, false, lives_.size(), {}, 0};
+          ViterbiDecoder(hfsm_, history), frame, {}, false, lives_.size(), {}, 0, {}};
       it = tracks_.emplace(t.id, fresh).first;
       if (params_.keep_sequence) {
         lives_.emplace_back();

@@ -335,6 +335,37 @@ double ViterbiDecoder::log_evidence() const
   return alpha_offset_ + log_sum_exp(alpha_);
 }
 
+void ViterbiDecoder::mark(Mark &m) const
+{
+  m.frames = frames_;
+  m.impossible_frames = impossible_frames_;
+  m.delta_offset = delta_offset_;
+  m.alpha_offset = alpha_offset_;
+  m.delta.assign(delta_.begin(), delta_.end());
+  m.alpha.assign(alpha_.begin(), alpha_.end());
+}
+
+void ViterbiDecoder::rewind(const Mark &m)
+{
+  if (int(m.delta.size()) != states_ || int(m.alpha.size()) != states_ || m.frames > frames_ ||
+      (history_ > 0 && frames_ - m.frames >= history_))
+    throw std::logic_error("ViterbiDecoder::rewind: the mark is not of this decoder's past (" +
+                           std::to_string(m.frames) + " frames marked, " + std::to_string(frames_) +
+                           " pushed, history " + std::to_string(history_) + ")");
+  frames_ = m.frames;
+  impossible_frames_ = m.impossible_frames;
+  delta_offset_ = m.delta_offset;
+  alpha_offset_ = m.alpha_offset;
+  std::copy(m.delta.begin(), m.delta.end(), delta_.begin());
+  std::copy(m.alpha.begin(), m.alpha.end(), alpha_.begin());
+  if (history_ == 0) {
+    const std::size_t n = std::size_t(frames_) * std::size_t(states_);
+    psi_ring_.resize(n);
+    alpha_ring_.resize(n);
+    likelihood_ring_.resize(n);
+  }
+}
+
 void ViterbiDecoder::reset()
 {
   frames_ = 0;

@@ -172,6 +172,7 @@ private:
     // `unpushed` of them are not yet in the Viterbi.
     std::vector<Sample> recent;
     int unpushed = 0;
+    ViterbiDecoder::Mark mark; // scratch of decide()
   };
   struct Slot {
     DecodedTrack decided;
@@ -190,9 +191,14 @@ private:
   };
 
   void end_track(int id);
-  // Pushes the oldest unpushed sample of a track into its Viterbi, its speed measured over the
-  // samples within h of it.
+  // log P(o, v | q) of sample k of a track: its template evidence and the speed measured over
+  // the samples within h of it that have come.
+  std::array<double, kStates> evidence(const TrackState &ts, size_t k) const;
+  // Pushes the oldest unpushed sample of a track into its Viterbi.
   void push_oldest(TrackState &ts);
+  // The decision for the frame `lag` frames before the newest, looking ahead through the
+  // unpushed samples too (pushed for this decision only).
+  Decision decide(TrackState &ts, int lag);
   void fill(DecodedTrack &d, int state, const Decision &dec, double phi) const;
   void release_front(DecodedFrame &out);
 

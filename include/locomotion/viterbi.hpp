@@ -86,6 +86,21 @@ public:
   // Forgets every frame (the chain is kept).
   void reset();
 
+  // The recursion at the newest frame, kept by mark() so that frames pushed after it can be
+  // taken back by rewind(): a look-ahead through frames whose evidence is provisional.
+  struct Mark {
+    int frames = 0, impossible_frames = 0;
+    double delta_offset = 0, alpha_offset = 0;
+    std::vector<double> delta, alpha;
+  };
+  // Copies the newest frame's recursion into m (its storage reused: no allocation once warm).
+  void mark(Mark &m) const;
+  // Forgets the frames pushed since m was marked. With history > 0, at most history - 1 frames
+  // may have been pushed since (their ring slots reused the oldest ones'), and a decision then
+  // reaches back over the frames kept before the mark less those; throws std::logic_error for a
+  // mark of another decoder or from after the newest frame.
+  void rewind(const Mark &m);
+
 private:
   // Ring slot of absolute frame f.
   std::size_t slot(int f) const;

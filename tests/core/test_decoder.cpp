@@ -849,8 +849,9 @@ TEST(Decoder, LostFramesAreNeitherDecodedNorReported)
     const bool lost = d.frame >= 20 && d.frame < 30;
     EXPECT_EQ(find_track(d, 1) == nullptr, lost) << "frame " << d.frame;
     EXPECT_NE(find_track(d, 2), nullptr) << "frame " << d.frame;
-    if (const DecodedTrack *t = find_track(d, 1); t && d.frame > 10)
+    if (const DecodedTrack *t = find_track(d, 1); t && d.frame > 10) {
       EXPECT_EQ(t->mode, Mode::Walk) << "frame " << d.frame;
+    }
   }
   const std::vector<DecodedFrame> whole = decoder.whole_sequence(false);
   ASSERT_EQ(whole.size(), 60u);

@@ -431,6 +431,49 @@ TEST(Viterbi, ResetMatchesAFreshDecoder)
   }
 }
 
+// A look-ahead (mark, push provisional frames, decide, rewind) leaves the decoder as if it had
+// never happened: the frames pushed afterwards decide as on a decoder that never looked ahead.
+TEST(Viterbi, RewindForgetsTheFramesPushedSinceTheMark)
+{
+  std::mt19937 rng(11);
+  const Chain chain = random_chain(rng, 5);
+  std::uniform_real_distribution<double> u(-3.0, 0.0);
+  auto row = [&] {
+    std::vector<double> ll(5);
+    for (double &x : ll)
+      x = u(rng);
+    return ll;
+  };
+  for (int history : {0, 6}) {
+    ViterbiDecoder looked(chain.predecessors(), chain.log_initial, history);
+    ViterbiDecoder plain(chain.predecessors(), chain.log_initial, history);
+    ViterbiDecoder::Mark mark;
+    for (int f = 0; f < 30; ++f) {
+      const std::vector<double> ll = row();
+      looked.push(ll);
+      plain.push(ll);
+      looked.mark(mark);
+      for (int k = 0; k < 3; ++k)
+        looked.push(row());
+      EXPECT_EQ(looked.frames(), plain.frames() + 3);
+      looked.rewind(mark);
+      ASSERT_EQ(looked.frames(), plain.frames());
+      EXPECT_EQ(looked.best_log_score(), plain.best_log_score());
+      EXPECT_EQ(looked.log_evidence(), plain.log_evidence());
+      // Decisions reach back over the history less the 3 look-ahead frames.
+      const int reach = history > 0 ? std::min(history - 3, looked.frames()) : looked.frames();
+      const auto a = looked.tail(reach), b = plain.tail(reach);
+      for (int k = 0; k < reach; ++k) {
+        EXPECT_EQ(a[size_t(k)].state, b[size_t(k)].state) << "frame " << f;
+        EXPECT_EQ(a[size_t(k)].confidence, b[size_t(k)].confidence);
+      }
+    }
+    // A mark from the future, or of another chain, is refused.
+    ViterbiDecoder other(chain.predecessors(), chain.log_initial, history);
+    EXPECT_THROW(other.rewind(mark), std::logic_error);
+  }
+}
+
 TEST(Viterbi, ImpossibleEvidenceCountsAsAFlatFrame)
 {
   const double l = 0, q = std::log(0.25);
