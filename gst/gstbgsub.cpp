@@ -23,9 +23,9 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! decodebin ! \
- *     videoconvert ! bgsub show-mask=true ! videoconvert ! x264enc ! mp4mux ! filesink
- * location=mask.mp4
+ * gst-launch-1.0 filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! \
+ *     decodebin ! videoconvert ! bgsub show-mask=true ! videoconvert ! x264enc ! mp4mux ! \
+ *     filesink location=mask.mp4
  * ]| writes a video of the foreground mask: moving people white, their shadows grey, the rest
  * black.
  */

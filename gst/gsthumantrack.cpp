@@ -32,10 +32,9 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 -m filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! decodebin
- * ! \
- *     videoconvert ! bgsub ! humantrack camera=examples/cameras/pets09-view001.yml framerate=7/1 !
- * \ fakesink
+ * gst-launch-1.0 -m filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! \
+ *     decodebin ! videoconvert ! bgsub ! \
+ *     humantrack camera=examples/cameras/pets09-view001.yml framerate=7/1 ! fakesink
  * ]| tracks the pedestrians of PETS 2009 view 1 (captured at 7 fps although its AVI header says
  * 10).
  */

@@ -32,11 +32,13 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 -m filesrc location=walk.avi ! decodebin ! videoconvert ! bgsub ! \
- *     humantrack camera=camera.yml ! motionflow ! locomotiondecode json-location=out.jsonl ! \
- *     fakesink
- * ]| prints a message whenever someone starts or stops walking or running and writes every
- * frame's decisions to out.jsonl.
+ * gst-launch-1.0 -m filesrc location=scene/video.avi ! decodebin ! videoconvert ! bgsub ! \
+ *     humantrack camera=scene/camera.yml ! motionflow ! \
+ *     locomotiondecode json-location=out.jsonl bvh-location=track-%u.bvh ! fakesink
+ * ]| prints a message whenever someone starts or stops walking or running, writes every
+ * frame's decisions to out.jsonl and each person's motion to track-ID.bvh. `scene/` is a
+ * generated scene with its camera (`locomotion-scene render tests/scenes/walk_small.json -o
+ * scene`); for vtest.avi, `humantrack camera=examples/cameras/pets09-view001.yml framerate=7/1`.
  */
 
 #ifdef HAVE_CONFIG_H

@@ -21,9 +21,10 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! decodebin ! \
- *     videoconvert ! bgsub ! humantrack camera=examples/cameras/pets09-view001.yml framerate=7/1 !
- * \ motionflow show-flow=true ! videoconvert ! autovideosink
+ * gst-launch-1.0 filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! \
+ *     decodebin ! videoconvert ! bgsub ! \
+ *     humantrack camera=examples/cameras/pets09-view001.yml framerate=7/1 ! \
+ *     motionflow show-flow=true ! videoconvert ! autovideosink
  * ]| draws each person's flow as arrows.
  */
 

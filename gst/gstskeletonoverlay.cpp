@@ -25,7 +25,8 @@
  *
  * ## Example launch line
  * |[
- * gst-launch-1.0 filesrc location=vtest.avi ! decodebin ! videoconvert ! bgsub ! \
+ * gst-launch-1.0 filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! \
+ *     decodebin ! videoconvert ! bgsub ! \
  *     humantrack camera=examples/cameras/pets09-view001.yml framerate=7/1 ! motionflow ! \
  *     locomotiondecode ! skeletonoverlay view=top show-timeline=true ! videoconvert ! \
  *     autovideosink

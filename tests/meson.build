@@ -47,3 +47,10 @@ foreach t : core_tests
 endforeach
 
 subdir('gst')
+
+# Docs that run: every gst-launch-1.0 line of README.md and of the elements' doc comments, on
+# the first seconds of vtest.avi and a small rendered scene.
+test('docs-launch-lines', find_program('docs/test-launch-lines.py'),
+  args : [meson.project_source_root(), locomotion_scene,
+    join_paths(meson.current_build_dir(), 'launch-lines-out')],
+  env : test_env, suite : 'docs', timeout : 600, depends : [gstlocomotion_plugin])
