@@ -54,3 +54,13 @@ test('docs-launch-lines', find_program('docs/test-launch-lines.py'),
   args : [meson.project_source_root(), locomotion_scene,
     join_paths(meson.current_build_dir(), 'launch-lines-out')],
   env : test_env, suite : 'docs', timeout : 600, depends : [gstlocomotion_plugin])
+
+# Installs like a plugin: meson install --destdir, then gst-inspect-1.0, pkg-config and
+# examples/loco-print.c against the installed files only.
+test('install', find_program('install/test-install.sh'),
+  args : [meson.project_build_root(), meson.project_source_root(), get_option('prefix'),
+    get_option('libdir'), get_option('datadir'),
+    join_paths(meson.project_source_root(), 'tests', 'scenes', 'crossing_small.json'),
+    join_paths(meson.current_build_dir(), 'install-out')],
+  env : test_env, suite : 'install', timeout : 600,
+  depends : [gstlocomotion_plugin, gstlocomotion_meta, locomotion_scene])
