@@ -12,6 +12,8 @@ packages=(
   libopencv-dev libeigen3-dev nlohmann-json3-dev libgtest-dev
   # vtest.avi, the real default input (PETS 2009 S2.L1 view 1).
   opencv-doc
+  # Introspection of the metas for Python (examples/loco_print.py).
+  gobject-introspection libgirepository1.0-dev python3-gi python3-gst-1.0
 )
 
 missing=()

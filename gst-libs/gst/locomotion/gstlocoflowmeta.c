@@ -88,6 +88,13 @@ gst_loco_flow_field_data_size (guint cols, guint rows)
   return n * 2 * sizeof (gfloat) + ((n + 7) & ~(gsize)7);
 }
 
+/**
+ * gst_buffer_add_loco_flow_meta: (skip)
+ *
+ * Attaches the meta (from C: bindings read the metas, the elements add them).
+ *
+ * Returns: (transfer none): the meta added to the buffer
+ */
 GstLocoFlowMeta *
 gst_buffer_add_loco_flow_meta (
     GstBuffer *buffer, const GstLocoFlowField *fields, guint n_fields, GstBuffer *data)

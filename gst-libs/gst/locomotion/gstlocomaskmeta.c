@@ -88,6 +88,13 @@ gst_loco_mask_meta_get_info (void)
   return info;
 }
 
+/**
+ * gst_buffer_add_loco_mask_meta: (skip)
+ *
+ * Attaches the meta (from C: bindings read the metas, the elements add them).
+ *
+ * Returns: (transfer none): the meta added to the buffer
+ */
 GstLocoMaskMeta *
 gst_buffer_add_loco_mask_meta (GstBuffer *buffer, GstBuffer *mask, guint mask_width,
     guint mask_height, guint mask_stride, guint frame_width, guint frame_height)

@@ -73,3 +73,23 @@ const GstLocoJoint (*gst_loco_skeleton_get_pairs (guint *n_pairs))[2]
     *n_pairs = G_N_ELEMENTS (skeleton_pairs);
   return skeleton_pairs;
 }
+
+/**
+ * gst_loco_skeleton_get_pair:
+ * @index: which bone, from 0
+ * @parent: (out): the joint nearer the hips
+ * @child: (out): the other joint
+ *
+ * One bone of the skeleton, for bindings (C has gst_loco_skeleton_get_pairs()).
+ *
+ * Returns: %FALSE past the last bone
+ */
+gboolean
+gst_loco_skeleton_get_pair (guint index, GstLocoJoint *parent, GstLocoJoint *child)
+{
+  if (index >= G_N_ELEMENTS (skeleton_pairs))
+    return FALSE;
+  *parent = skeleton_pairs[index][0];
+  *child = skeleton_pairs[index][1];
+  return TRUE;
+}

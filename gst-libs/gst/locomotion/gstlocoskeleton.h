@@ -56,9 +56,19 @@ const gchar *gst_loco_joint_get_name (GstLocoJoint joint);
 GST_LOCOMOTION_API
 const gchar *gst_loco_mode_get_name (GstLocoMode mode);
 
-/* The bones of the skeleton as (parent, child) joint pairs, like the skeleton pairs of
- * GStreamer's analytics keypoints; n_pairs receives their count. */
+/**
+ * gst_loco_skeleton_get_pairs: (skip)
+ * @n_pairs: (out) (optional): receives the number of pairs
+ *
+ * The bones of the skeleton as (parent, child) joint pairs, like the skeleton pairs of
+ * GStreamer's analytics keypoints. From bindings: gst_loco_skeleton_get_pair().
+ *
+ * Returns: the pairs, static
+ */
 GST_LOCOMOTION_API
 const GstLocoJoint (*gst_loco_skeleton_get_pairs (guint *n_pairs))[2];
+
+GST_LOCOMOTION_API
+gboolean gst_loco_skeleton_get_pair (guint index, GstLocoJoint *parent, GstLocoJoint *child);
 
 G_END_DECLS

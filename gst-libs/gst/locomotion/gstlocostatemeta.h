@@ -39,6 +39,25 @@ typedef struct {
   gfloat joints2d[GST_LOCO_N_JOINTS][2];
 } GstLocoState;
 
+#define GST_TYPE_LOCO_STATE (gst_loco_state_get_type ())
+
+GST_LOCOMOTION_API
+GType gst_loco_state_get_type (void);
+
+GST_LOCOMOTION_API
+GstLocoState *gst_loco_state_copy (const GstLocoState *state);
+
+GST_LOCOMOTION_API
+void gst_loco_state_free (GstLocoState *state);
+
+GST_LOCOMOTION_API
+gboolean gst_loco_state_get_joint_3d (
+    const GstLocoState *state, GstLocoJoint joint, gfloat *x, gfloat *y, gfloat *z);
+
+GST_LOCOMOTION_API
+gboolean gst_loco_state_get_joint_2d (
+    const GstLocoState *state, GstLocoJoint joint, gfloat *x, gfloat *y);
+
 /**
  * GstLocoStateMeta:
  * @meta: parent
@@ -62,11 +81,17 @@ GST_LOCOMOTION_API
 GstLocoStateMeta *gst_buffer_add_loco_state_meta (
     GstBuffer *buffer, const GstLocoState *states, guint n_states);
 
+GST_LOCOMOTION_API
+GstLocoStateMeta *gst_buffer_get_loco_state_meta (GstBuffer *buffer);
+/* In C, the same without a call. */
 #define gst_buffer_get_loco_state_meta(b)                                                          \
   ((GstLocoStateMeta *)gst_buffer_get_meta ((b), GST_LOCO_STATE_META_API_TYPE))
 
 /* The decoded state of this track, or NULL. */
 GST_LOCOMOTION_API
 const GstLocoState *gst_loco_state_meta_find (const GstLocoStateMeta *meta, guint tracking_id);
+
+GST_LOCOMOTION_API
+GstLocoState *gst_loco_state_meta_get_state (const GstLocoStateMeta *meta, guint index);
 
 G_END_DECLS

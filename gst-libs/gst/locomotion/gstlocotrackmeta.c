@@ -77,6 +77,13 @@ gst_loco_track_meta_get_info (void)
   return info;
 }
 
+/**
+ * gst_buffer_add_loco_track_meta: (skip)
+ *
+ * Attaches the meta (from C: bindings read the metas, the elements add them).
+ *
+ * Returns: (transfer none): the meta added to the buffer
+ */
 GstLocoTrackMeta *
 gst_buffer_add_loco_track_meta (GstBuffer *buffer, const GstLocoTrack *tracks, guint n_tracks)
 {
@@ -101,4 +108,61 @@ gst_loco_track_meta_find (const GstLocoTrackMeta *meta, guint tracking_id)
     if (meta->tracks[i].tracking_id == tracking_id)
       return &meta->tracks[i];
   return NULL;
+}
+
+G_DEFINE_BOXED_TYPE (GstLocoTrack, gst_loco_track, gst_loco_track_copy, gst_loco_track_free)
+
+/**
+ * gst_loco_track_copy:
+ * @track: a track
+ *
+ * Returns: (transfer full): a copy of @track, to free with gst_loco_track_free()
+ */
+GstLocoTrack *
+gst_loco_track_copy (const GstLocoTrack *track)
+{
+  g_return_val_if_fail (track != NULL, NULL);
+  return g_memdup2 (track, sizeof (GstLocoTrack));
+}
+
+/**
+ * gst_loco_track_free:
+ * @track: (transfer full): a track from gst_loco_track_copy()
+ */
+void
+gst_loco_track_free (GstLocoTrack *track)
+{
+  g_free (track);
+}
+
+/**
+ * gst_loco_track_meta_get_track:
+ * @meta: a track meta
+ * @index: 0 to @n_tracks - 1
+ *
+ * The array @tracks for bindings, one element at a time.
+ *
+ * Returns: (transfer full) (nullable): a copy of the @index-th track, or %NULL past the end
+ */
+GstLocoTrack *
+gst_loco_track_meta_get_track (const GstLocoTrackMeta *meta, guint index)
+{
+  g_return_val_if_fail (meta != NULL, NULL);
+  if (index >= meta->n_tracks)
+    return NULL;
+  return gst_loco_track_copy (&meta->tracks[index]);
+}
+
+/**
+ * gst_buffer_get_loco_track_meta:
+ * @buffer: a buffer
+ *
+ * The tracks humantrack attached to @buffer (a macro in C, a function for bindings).
+ *
+ * Returns: (transfer none) (nullable): the meta, or %NULL
+ */
+GstLocoTrackMeta *(gst_buffer_get_loco_track_meta)(GstBuffer *buffer)
+{
+  g_return_val_if_fail (GST_IS_BUFFER (buffer), NULL);
+  return (GstLocoTrackMeta *)gst_buffer_get_meta (buffer, GST_LOCO_TRACK_META_API_TYPE);
 }

@@ -61,6 +61,17 @@ typedef struct {
   gfloat confidence;
 } GstLocoTrack;
 
+#define GST_TYPE_LOCO_TRACK (gst_loco_track_get_type ())
+
+GST_LOCOMOTION_API
+GType gst_loco_track_get_type (void);
+
+GST_LOCOMOTION_API
+GstLocoTrack *gst_loco_track_copy (const GstLocoTrack *track);
+
+GST_LOCOMOTION_API
+void gst_loco_track_free (GstLocoTrack *track);
+
 /**
  * GstLocoTrackMeta:
  * @meta: parent
@@ -86,11 +97,17 @@ GST_LOCOMOTION_API
 GstLocoTrackMeta *gst_buffer_add_loco_track_meta (
     GstBuffer *buffer, const GstLocoTrack *tracks, guint n_tracks);
 
+GST_LOCOMOTION_API
+GstLocoTrackMeta *gst_buffer_get_loco_track_meta (GstBuffer *buffer);
+/* In C, the same without a call. */
 #define gst_buffer_get_loco_track_meta(b)                                                          \
   ((GstLocoTrackMeta *)gst_buffer_get_meta ((b), GST_LOCO_TRACK_META_API_TYPE))
 
 /* The track with this id, or NULL. */
 GST_LOCOMOTION_API
 const GstLocoTrack *gst_loco_track_meta_find (const GstLocoTrackMeta *meta, guint tracking_id);
+
+GST_LOCOMOTION_API
+GstLocoTrack *gst_loco_track_meta_get_track (const GstLocoTrackMeta *meta, guint index);
 
 G_END_DECLS

@@ -44,3 +44,26 @@ gstlocomotion_meta_dep = declare_dependency(
   include_directories : [gst_libs_inc],
   dependencies : [gst_dep, gstvideo_dep])
 meson.override_dependency('gstreamer-locomotion-' + gst_api_version, gstlocomotion_meta_dep)
+
+# GObject introspection (GstLocomotion-1.0.gir and .typelib), so that Python and other bindings
+# read the tracks and states: `from gi.repository import GstLocomotion`.
+gir_dep = dependency('gobject-introspection-1.0', required : get_option('introspection'))
+if gir_dep.found()
+  gnome = import('gnome')
+  gstlocomotion_gir = gnome.generate_gir(gstlocomotion_meta,
+    sources : loco_meta_headers + files('gstlocoflowmeta.c', 'gstlocomaskmeta.c',
+      'gstlocoskeleton.c', 'gstlocostatemeta.c', 'gstlocotrackmeta.c', 'locomotion.c'),
+    namespace : 'GstLocomotion',
+    nsversion : gst_api_version,
+    identifier_prefix : 'GstLoco',
+    symbol_prefix : ['gst_loco', 'gst'],
+    export_packages : 'gstreamer-locomotion-' + gst_api_version,
+    includes : ['Gst-' + gst_api_version],
+    header : 'gst/locomotion/locomotion.h',
+    include_directories : [gst_libs_inc],
+    dependencies : [gst_dep, gstvideo_dep],
+    # The meta API types need GStreamer initialised when the scanner queries them.
+    extra_args : ['--quiet', '--warn-all', '--add-init-section=extern void gst_init(gint*,gchar**);' +
+      'g_setenv("GST_REGISTRY_DISABLE", "yes", TRUE);' + 'gst_init(NULL,NULL);'],
+    install : true)
+endif
