@@ -14,6 +14,8 @@ packages=(
   opencv-doc
   # Introspection of the metas for Python (examples/loco_print.py).
   gobject-introspection libgirepository1.0-dev python3-gi python3-gst-1.0
+  # scripts/batch.sh: many videos in parallel.
+  parallel
 )
 
 missing=()

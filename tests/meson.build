@@ -64,3 +64,9 @@ test('install', find_program('install/test-install.sh'),
     join_paths(meson.current_build_dir(), 'install-out')],
   env : test_env, suite : 'install', timeout : 600,
   depends : [gstlocomotion_plugin, gstlocomotion_meta, locomotion_scene])
+
+# scripts/batch.sh: three short videos, two at a time, resumable.
+test('batch', find_program('batch/test-batch.sh'),
+  args : [meson.project_source_root(), locomotion_scene,
+    join_paths(meson.current_build_dir(), 'batch-out')],
+  env : test_env, suite : 'batch', timeout : 600, depends : [gstlocomotion_plugin])
