@@ -166,8 +166,8 @@ TEST(Tsai, OpenCvFitReprojectsWithinHalfAPixelOverTheImage)
 TEST(Tsai, CameraLoadReadsTheXmlAndTheShippedFileMatchesIt)
 {
   if (shared_dir().empty() || source_dir().empty())
-    GTEST_SKIP() << "LOCOMOTION_SHARED_DIR or LOCOMOTION_SOURCE_DIR is not set (run through "
-                    "meson test)";
+    GTEST_SKIP() << "../shared/pets09/View_001.xml is not there (LOCOMOTION_SHARED_DIR), or "
+                    "LOCOMOTION_SOURCE_DIR is not set (run through meson test)";
   const Camera derived = Camera::load(shared_dir() + "/pets09/View_001.xml");
   const Camera shipped = Camera::load(source_dir() + "/examples/cameras/pets09-view001.yml");
   EXPECT_EQ(shipped.image_size(), cv::Size(768, 576));
