@@ -1,5 +1,6 @@
 #include "locomotion/flow.hpp"
 
+#include <opencv2/core/hal/intrin.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <algorithm>
@@ -70,78 +71,201 @@ void FlowEstimator::compute(const cv::Mat &prev, const cv::Mat &cur, const cv::R
     block_matching(prev, cur, out);
 }
 
-// Exhaustive block matching written with whole-image OpenCV operations: for each displacement, one
-// absdiff and one box filter over the region give every block's SAD at once (vectorised), and
-// only the grid samples are kept in a cost volume. OpenCV has no sparse block matcher for
-// arbitrary points, hence this.
+// Exhaustive block matching over the foreground samples only. For each displacement d, the
+// absolute differences |cur(q) - prev(q - d)| are taken once over the pixels the wanted samples'
+// blocks cover (255 where q - d leaves the image; block pixels beyond the image's border repeat
+// the nearest pixel's difference), summed down the block's rows in 16 bits, then across its
+// columns, and read at the wanted samples, which keep a running best cost, its displacement and
+// the sum of all costs: no cost volume is stored. SIMD where OpenCV has it (universal intrinsics);
+// the costs are exact integers, so the result does not depend on the order of the sums.
 void FlowEstimator::block_matching(const cv::Mat &prev, const cv::Mat &cur, FlowField &out)
 {
   const int R = params_.search_range, half = params_.block_size / 2, s = out.step;
-  const int D = 2 * R + 1, nd = D * D;
-  const cv::Rect image(0, 0, cur.cols, cur.rows);
-  // Pixels the blocks of the region's samples cover.
+  const int B = params_.block_size, D = 2 * R + 1;
+  const int W = cur.cols, H = cur.rows;
+  const cv::Rect image(0, 0, W, H);
+  // Pixels the blocks of the region's samples cover: a displacement that moves all of them out
+  // of the previous image matches nothing there and is not searched.
   const cv::Rect work = cv::Rect(out.region.x - half, out.region.y - half,
                                  out.region.width + 2 * half, out.region.height + 2 * half) &
                         image;
-  const size_t n = out.valid.size();
-  volume_.assign(n * nd, std::numeric_limits<float>::max());
-  const cv::Mat cur_w = cur(work);
-  diff_.create(work.size(), CV_8UC1);
+  // The wanted samples in grid-row order, and the span of grid columns they take.
+  int c_lo = out.cols, c_hi = -1;
+  samples_.clear();
+  sample_rows_.clear();
+  for (int r = 0; r < out.rows; ++r) {
+    const int first = int(samples_.size());
+    for (int c = 0; c < out.cols; ++c)
+      if (wanted_[size_t(r) * out.cols + c]) {
+        samples_.push_back({r * out.cols + c, c});
+        c_lo = std::min(c_lo, c);
+        c_hi = std::max(c_hi, c);
+      }
+    if (int(samples_.size()) > first)
+      sample_rows_.push_back({r, first, int(samples_.size())});
+  }
+  if (samples_.empty())
+    return;
+  const int r_lo = sample_rows_.front().row, r_hi = sample_rows_.back().row;
+  // The blocks of those samples, in unclamped pixel coordinates: (ox, oy) is the top-left; each
+  // row of differences is padded to whole SIMD vectors (the padding's sums are never read).
+  const int ox = out.region.x + c_lo * s - half, oy = out.region.y + r_lo * s - half;
+  const int pw = (c_hi - c_lo) * s + B, ph = (r_hi - r_lo) * s + B;
+  const int stride = (pw + 15) / 16 * 16;
+  diff_.resize(size_t(stride) * ph);
+  colsum_.assign(size_t(stride) + 16, 0);
+  rowsum_.resize(size_t(stride) + 16);
+  for (Sample &q : samples_)
+    q.offset = (q.offset - c_lo) * s; // now the block's left column in rowsum_
+  const size_t m = samples_.size();
+  // Costs are at most 15 x 15 x 255 < 65535, so the first one searched always replaces this.
+  best_cost_.assign(m, std::numeric_limits<std::uint16_t>::max());
+  best_k_.assign(m, 0);
+  cost_sum_.assign(m, 0);
+  int counted = 0; // displacements searched (the same for every sample)
 
+  // Padded column u lies at x = clamp(ox + u); the part of the padding inside the image is
+  // [u_in0, u_in1).
+  const int u_in0 = std::max(0, -ox), u_in1 = std::min(pw, W - ox);
   for (int dy = -R; dy <= R; ++dy)
     for (int dx = -R; dx <= R; ++dx) {
-      // Current pixel p matches previous pixel p - d.
       const cv::Rect src = cv::Rect(work.x - dx, work.y - dy, work.width, work.height);
-      const cv::Rect inside = src & image;
-      if (inside.area() == 0)
+      if ((src & image).area() == 0)
         continue;
-      // Outside the previous image nothing matches: the worst cost.
-      if (inside != src)
-        diff_.setTo(255);
-      const cv::Rect in_work(inside.x - src.x, inside.y - src.y, inside.width, inside.height);
-      cv::Mat d = diff_(in_work);
-      cv::absdiff(cur_w(in_work), prev(inside), d);
-      cv::boxFilter(diff_, cost_, CV_16U, cv::Size(params_.block_size, params_.block_size),
-                    cv::Point(-1, -1), false, cv::BORDER_REPLICATE);
       const int k = (dy + R) * D + (dx + R);
-      for (int r = 0; r < out.rows; ++r) {
-        const int y = out.region.y + r * s - work.y;
-        const std::uint16_t *cp = cost_.ptr<std::uint16_t>(y);
-        for (int c = 0; c < out.cols; ++c) {
-          const size_t i = size_t(r) * out.cols + c;
-          if (wanted_[i])
-            volume_[i * nd + k] = cp[out.region.x + c * s - work.x];
+      ++counted;
+      // Differences of the padded block area.
+      for (int v = 0; v < ph; ++v) {
+        const int y = std::clamp(oy + v, 0, H - 1), py = y - dy;
+        std::uint8_t *a = &diff_[size_t(v) * stride];
+        if (py < 0 || py >= H) {
+          std::fill(a, a + pw, std::uint8_t(255));
+          continue;
+        }
+        const std::uint8_t *cp = cur.ptr<std::uint8_t>(y), *pp = prev.ptr<std::uint8_t>(py);
+        // Columns whose previous pixel (x - dx) lies in the image, within the inside part.
+        const int m0 = std::max(u_in0, dx - ox), m1 = std::min(u_in1, W + dx - ox);
+        int u = u_in0;
+        for (; u < std::min(m0, u_in1); ++u)
+          a[u] = 255;
+        if (m0 < m1) {
+          const std::uint8_t *c0 = cp + ox, *p0 = pp + ox - dx;
+#if CV_SIMD128
+          if (m1 - u >= 16) {
+            for (; u + 16 <= m1; u += 16)
+              cv::v_store(a + u, cv::v_absdiff(cv::v_load(c0 + u), cv::v_load(p0 + u)));
+            // The last whole vector ends at m1 (it overlaps the one before).
+            if (u < m1) {
+              u = m1 - 16;
+              cv::v_store(a + u, cv::v_absdiff(cv::v_load(c0 + u), cv::v_load(p0 + u)));
+              u = m1;
+            }
+          }
+#endif
+          for (; u < m1; ++u)
+            a[u] = std::uint8_t(std::abs(int(c0[u]) - int(p0[u])));
+        }
+        for (; u < u_in1; ++u)
+          a[u] = 255;
+        // Beyond the image's border: the nearest column's difference.
+        for (int w = 0; w < u_in0; ++w)
+          a[w] = a[u_in0];
+        for (int w = u_in1; w < pw; ++w)
+          a[w] = a[u_in1 - 1];
+      }
+      // Block sums at the wanted samples, grid row by grid row. The column sums over the block's
+      // rows slide down from one grid row to the next where that adds and removes fewer rows
+      // than summing afresh (exact: the sums stay within 16 bits).
+      std::uint16_t *cs = colsum_.data(), *rs = rowsum_.data();
+      int top = -B; // the first row of the block colsum_ holds
+      for (const SampleRow &row : sample_rows_) {
+        const int v0 = (row.row - r_lo) * s;
+        const int move = v0 - top;
+        if (move < B && 2 * move < B) {
+          for (int j = 0; j < move; ++j) {
+            const std::uint8_t *in = &diff_[size_t(top + B + j) * stride];
+            const std::uint8_t *gone = &diff_[size_t(top + j) * stride];
+            int u = 0;
+#if CV_SIMD128
+            for (; u < stride; u += 16) {
+              cv::v_uint16x8 il, ih, gl, gh;
+              cv::v_expand(cv::v_load(in + u), il, ih);
+              cv::v_expand(cv::v_load(gone + u), gl, gh);
+              cv::v_store(cs + u, cv::v_load(cs + u) + il - gl);
+              cv::v_store(cs + u + 8, cv::v_load(cs + u + 8) + ih - gh);
+            }
+#endif
+            for (; u < stride; ++u)
+              cs[u] = std::uint16_t(cs[u] + in[u] - gone[u]);
+          }
+        } else {
+          int u = 0;
+#if CV_SIMD128
+          for (; u < stride; u += 16) {
+            cv::v_uint16x8 lo = cv::v_setzero_u16(), hi = cv::v_setzero_u16();
+            for (int j = 0; j < B; ++j) {
+              cv::v_uint16x8 l, h;
+              cv::v_expand(cv::v_load(&diff_[size_t(v0 + j) * stride + u]), l, h);
+              lo += l;
+              hi += h;
+            }
+            cv::v_store(cs + u, lo);
+            cv::v_store(cs + u + 8, hi);
+          }
+#endif
+          for (; u < stride; ++u) {
+            unsigned sum = 0;
+            for (int j = 0; j < B; ++j)
+              sum += diff_[size_t(v0 + j) * stride + u];
+            cs[u] = std::uint16_t(sum);
+          }
+        }
+        top = v0;
+        // rowsum_[u]: the block whose left column is u.
+        const int nu = pw - B + 1;
+        int u = 0;
+#if CV_SIMD128
+        for (; u < nu; u += 8) {
+          cv::v_uint16x8 acc = cv::v_load(cs + u);
+          for (int i = 1; i < B; ++i)
+            acc += cv::v_load(cs + u + i);
+          cv::v_store(rs + u, acc);
+        }
+#endif
+        for (; u < nu; ++u) {
+          unsigned sum = 0;
+          for (int i = 0; i < B; ++i)
+            sum += cs[u + i];
+          rs[u] = std::uint16_t(sum);
+        }
+        for (int j = row.begin; j < row.end; ++j) {
+          const std::uint16_t cost = rs[samples_[size_t(j)].offset];
+          if (cost < best_cost_[size_t(j)]) {
+            best_cost_[size_t(j)] = cost;
+            best_k_[size_t(j)] = k;
+          }
+          cost_sum_[size_t(j)] += cost;
         }
       }
     }
+  if (counted == 0)
+    return;
 
-  const double block_px = double(params_.block_size) * params_.block_size;
-  for (size_t i = 0; i < n; ++i) {
-    if (!wanted_[i])
-      continue;
-    const float *v = &volume_[i * nd];
-    int best = 0;
-    double sum = 0;
-    int counted = 0;
-    for (int k = 0; k < nd; ++k) {
-      if (v[k] < v[best])
-        best = k;
-      if (v[k] != std::numeric_limits<float>::max()) {
-        sum += v[k];
-        ++counted;
-      }
-    }
+  const double block_px = double(B) * B;
+  for (size_t j = 0; j < m; ++j) {
+    const int best = best_k_[j];
     const int bx = best % D, by = best / D;
     // A best match on the border of the window may lie beyond it.
-    if (bx == 0 || by == 0 || bx == D - 1 || by == D - 1 || counted == 0)
+    if (bx == 0 || by == 0 || bx == D - 1 || by == D - 1)
       continue;
-    if ((sum / counted - v[best]) / block_px < params_.min_contrast)
+    if ((double(cost_sum_[j]) / counted - best_cost_[j]) / block_px < params_.min_contrast)
       continue;
-    const int r = int(i) / out.cols, c = int(i) % out.cols;
+    const int i = samples_[j].index;
+    const int r = i / out.cols, c = i % out.cols;
     const cv::Point p(out.region.x + c * s, out.region.y + r * s);
     const cv::Point2f d(float(bx - R), float(by - R));
-    out.vectors[i] = d + refine(prev, cur, p, d, half);
-    out.valid[i] = 1;
+    out.vectors[size_t(i)] = d + refine(prev, cur, p, d, half);
+    out.valid[size_t(i)] = 1;
   }
 }
 

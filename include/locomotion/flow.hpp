@@ -79,12 +79,26 @@ private:
 
   FlowParams params_;
   cv::Ptr<cv::DISOpticalFlow> dis_;
-  cv::Mat diff_, cost_;
+  // Block matching's scratch: the wanted samples (index in the field, then the left column of
+  // their block in rowsum_) and the span of them in each grid row; the differences of one
+  // displacement, their column and block sums; per sample the best cost so far, its
+  // displacement and the sum of all costs.
+  struct Sample {
+    int index, offset;
+  };
+  struct SampleRow {
+    int row, begin, end;
+  };
+  std::vector<Sample> samples_;
+  std::vector<SampleRow> sample_rows_;
+  std::vector<std::uint8_t> diff_;
+  std::vector<std::uint16_t> colsum_, rowsum_, best_cost_;
+  std::vector<int> best_k_;
+  std::vector<std::uint32_t> cost_sum_;
   // Storage behind DIS's inputs and output, grown only when a region needs more.
   cv::Mat dis_cur_buf_, dis_prev_buf_, dis_flow_buf_;
   // Smallest sides DIS takes (dis_fits): the shorter side, and the longer one.
   int dis_short_ = 0, dis_long_ = 0;
-  std::vector<float> volume_;
   std::vector<std::uint8_t> wanted_;
 };
 

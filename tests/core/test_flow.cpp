@@ -4,6 +4,11 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <vector>
+
 using namespace locomotion;
 
 namespace
@@ -63,6 +68,122 @@ Stats measure(const FlowField &f, const cv::Rect &inner, cv::Point2f truth)
     st.mean_dy /= st.valid;
   }
   return st;
+}
+
+// The block matching this project had before its SIMD rewrite (whole-image absdiff and box filter
+// per displacement into a cost volume), kept as the reference the fast one must equal exactly:
+// same integer costs, same ties, same border rules. Returns the best displacement per sample and
+// whether it passed the contrast and window-border tests (before the sub-pixel step).
+struct ReferenceMatch {
+  std::vector<cv::Point2f> vectors;
+  std::vector<std::uint8_t> valid;
+};
+
+// The sub-pixel step as the estimator has it (one Lucas-Kanade step on the block).
+cv::Point2f reference_refine(const cv::Mat &prev, const cv::Mat &cur, cv::Point p, cv::Point2f d,
+                             int half)
+{
+  const int qx = p.x - int(d.x), qy = p.y - int(d.y);
+  if (qx - half - 1 < 0 || qy - half - 1 < 0 || qx + half + 1 >= prev.cols ||
+      qy + half + 1 >= prev.rows || p.x - half < 0 || p.y - half < 0 || p.x + half >= cur.cols ||
+      p.y + half >= cur.rows)
+    return {0, 0};
+  double gxx = 0, gxy = 0, gyy = 0, bx = 0, by = 0;
+  for (int y = -half; y <= half; ++y)
+    for (int x = -half; x <= half; ++x) {
+      const double gx = 0.5 * (prev.at<std::uint8_t>(qy + y, qx + x + 1) -
+                               prev.at<std::uint8_t>(qy + y, qx + x - 1));
+      const double gy = 0.5 * (prev.at<std::uint8_t>(qy + y + 1, qx + x) -
+                               prev.at<std::uint8_t>(qy + y - 1, qx + x));
+      const double e =
+          double(cur.at<std::uint8_t>(p.y + y, p.x + x)) - prev.at<std::uint8_t>(qy + y, qx + x);
+      gxx += gx * gx;
+      gxy += gx * gy;
+      gyy += gy * gy;
+      bx += gx * e;
+      by += gy * e;
+    }
+  const double det = gxx * gyy - gxy * gxy;
+  if (det <= 1e-6 * (gxx + gyy) * (gxx + gyy) || det <= 0)
+    return {0, 0};
+  const double dx = -(gyy * bx - gxy * by) / det, dy = -(gxx * by - gxy * bx) / det;
+  if (std::abs(dx) > 0.75 || std::abs(dy) > 0.75)
+    return {0, 0};
+  return {float(dx), float(dy)};
+}
+
+ReferenceMatch reference_block_matching(const cv::Mat &prev, const cv::Mat &cur,
+                                        const cv::Rect &region_in, const FlowParams &params,
+                                        const cv::Mat &mask)
+{
+  const int R = params.search_range, half = params.block_size / 2, s = params.step;
+  const int D = 2 * R + 1, nd = D * D;
+  const cv::Rect image(0, 0, cur.cols, cur.rows);
+  const cv::Rect region = region_in & image;
+  const int cols = (region.width + s - 1) / s, rows = (region.height + s - 1) / s;
+  const size_t n = size_t(cols) * rows;
+  ReferenceMatch out{std::vector<cv::Point2f>(n, cv::Point2f(0, 0)),
+                     std::vector<std::uint8_t>(n, 0)};
+  std::vector<std::uint8_t> wanted(n, 1);
+  if (!mask.empty())
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c)
+        wanted[size_t(r) * cols + c] =
+            mask.at<std::uint8_t>(region.y + r * s, region.x + c * s) == 255;
+  const cv::Rect work = cv::Rect(region.x - half, region.y - half, region.width + 2 * half,
+                                 region.height + 2 * half) &
+                        image;
+  std::vector<float> volume(n * nd, std::numeric_limits<float>::max());
+  const cv::Mat cur_w = cur(work);
+  cv::Mat diff(work.size(), CV_8UC1), cost;
+  for (int dy = -R; dy <= R; ++dy)
+    for (int dx = -R; dx <= R; ++dx) {
+      const cv::Rect src = cv::Rect(work.x - dx, work.y - dy, work.width, work.height);
+      const cv::Rect inside = src & image;
+      if (inside.area() == 0)
+        continue;
+      if (inside != src)
+        diff.setTo(255);
+      const cv::Rect in_work(inside.x - src.x, inside.y - src.y, inside.width, inside.height);
+      cv::Mat d = diff(in_work);
+      cv::absdiff(cur_w(in_work), prev(inside), d);
+      cv::boxFilter(diff, cost, CV_16U, cv::Size(params.block_size, params.block_size),
+                    cv::Point(-1, -1), false, cv::BORDER_REPLICATE);
+      const int k = (dy + R) * D + (dx + R);
+      for (int r = 0; r < rows; ++r)
+        for (int c = 0; c < cols; ++c) {
+          const size_t i = size_t(r) * cols + c;
+          if (wanted[i])
+            volume[i * nd + k] =
+                cost.at<std::uint16_t>(region.y + r * s - work.y, region.x + c * s - work.x);
+        }
+    }
+  const double block_px = double(params.block_size) * params.block_size;
+  for (size_t i = 0; i < n; ++i) {
+    if (!wanted[i])
+      continue;
+    const float *v = &volume[i * nd];
+    int best = 0, counted = 0;
+    double sum = 0;
+    for (int k = 0; k < nd; ++k) {
+      if (v[k] < v[best])
+        best = k;
+      if (v[k] != std::numeric_limits<float>::max()) {
+        sum += v[k];
+        ++counted;
+      }
+    }
+    const int bx = best % D, by = best / D;
+    if (bx == 0 || by == 0 || bx == D - 1 || by == D - 1 || counted == 0)
+      continue;
+    if ((sum / counted - v[best]) / block_px < params.min_contrast)
+      continue;
+    const int r = int(i) / cols, c = int(i) % cols;
+    const cv::Point2f d(float(bx - R), float(by - R));
+    out.vectors[i] = d + reference_refine(prev, cur, {region.x + c * s, region.y + r * s}, d, half);
+    out.valid[i] = 1;
+  }
+  return out;
 }
 
 } // namespace
@@ -178,6 +299,53 @@ TEST(Flow, CoarseMaskIsSampledAtItsScale)
       }
     }
   EXPECT_GT(f.count_valid(), 200);
+}
+
+// The SIMD block matching equals the cost-volume reference exactly (the same samples measured,
+// the same integer displacement under the sub-pixel step), on textured scenes moving by several
+// pixels, for regions inside the image and cut by each border, with and without a mask, over
+// block sizes, steps and search ranges; a flat patch gives ties.
+TEST(Flow, BlockMatchingEqualsTheReferenceExactly)
+{
+  const cv::Size size(120, 90);
+  cv::Mat base = texture(size, 41);
+  base(cv::Rect(70, 10, 30, 25)).setTo(128); // flat: ties and low contrast
+  const cv::Mat prev = base, cur = shifted(base, 3.4, -2.2);
+  cv::Mat mask(size, CV_8UC1);
+  cv::theRNG().state = 77;
+  cv::randu(mask, 0, 2);
+  mask *= 255;
+  const cv::Rect regions[] = {{30, 25, 40, 35}, {-5, -4, 30, 30}, {95, 70, 40, 40}, {0, 60, 25, 30},
+                              {100, 0, 20, 20}, {50, 40, 1, 1},   {0, 0, 120, 90}};
+  int compared = 0, measured = 0;
+  for (const int block : {3, 9})
+    for (const int step : {1, 2, 3})
+      for (const int range : {2, 12})
+        for (const cv::Rect &region : regions)
+          for (const bool masked : {false, true}) {
+            FlowParams p;
+            p.block_size = block;
+            p.step = step;
+            p.search_range = range;
+            FlowEstimator est(p);
+            FlowField f;
+            const cv::Mat m = masked ? mask : cv::Mat();
+            est.compute(prev, cur, region, f, m);
+            const ReferenceMatch ref = reference_block_matching(prev, cur, region, p, m);
+            ASSERT_EQ(f.valid.size(), ref.valid.size());
+            for (size_t i = 0; i < f.valid.size(); ++i) {
+              ASSERT_EQ(f.valid[i], ref.valid[i])
+                  << "block " << block << " step " << step << " range " << range << " region "
+                  << region << " masked " << masked << " sample " << i;
+              if (!f.valid[i])
+                continue;
+              ASSERT_EQ(f.vectors[i], ref.vectors[i]) << "sample " << i;
+              ++measured;
+            }
+            ++compared;
+          }
+  EXPECT_EQ(compared, 2 * 3 * 2 * 7 * 2);
+  EXPECT_GT(measured, 10000);
 }
 
 TEST(Flow, RejectsBadParameters)
