@@ -36,9 +36,15 @@ enum class StandLikelihood {
 
 // Settings of the stream decoder.
 struct DecoderParams {
-  // σ of the Gaussian template likelihood P(o | state) = N(D; 0, σ). The default was chosen on
-  // the scenes of bench/tuning/ and the real development half of vtest.avi (frames 0-399; never
-  // on bench/scenes or the test scenes): see bench/tune-decoder.sh and the README.
+  // σ of the Gaussian template likelihood P(o | state) = N(D; 0, σ). Chosen with the other
+  // defaults (stand, speed_window_s) on the scenes of bench/tuning/ and the real development
+  // half of vtest.avi (frames 0-399; never on bench/scenes or the test scenes), by
+  // bench/tune-decoder.sh: mode accuracy on other_subject_10fps, tracking_tune, transitions_tune,
+  // walk_run_tune and vtest's walk/stand balanced accuracy: σ 0.2: 96.7, 95.1, 93.2, 98.6 %,
+  // 0.951; σ 0.3: 96.0, 95.1, 93.9, 100 %, 0.946; σ 0.45: 92.1, 94.9, 93.9, 100 %, 0.932.
+  // At σ 0.3 without the still template (Fixed): 82.8, 95.4, 95.2, 100 %, 0.866; with the
+  // tracker's speed instead of the centred one: 89.4, 90.1, 85.0, 94.3 %, 0.942. (Those runs
+  // decided with the lag shortened by the speed window, before the look-ahead of decide().)
   double sigma = 0.3;
   StandLikelihood stand = StandLikelihood::StillTemplate;
   int latency = 12;
