@@ -43,6 +43,7 @@
 
 #include <cstring>
 #include <memory>
+#include <string>
 #include <vector>
 
 GST_DEBUG_CATEGORY_STATIC (gst_motion_flow_debug);
@@ -81,7 +82,11 @@ struct GstMotionFlowPrivate {
   bool estimator_dirty = true;
 
   /* Streaming state. */
-  std::unique_ptr<locomotion::FlowEstimator> estimator;
+  /* One estimator per track slot, so that tracks are measured in parallel (each keeps its own
+   * scratch buffers; all have the settings of the first). */
+  std::vector<std::unique_ptr<locomotion::FlowEstimator>> estimators;
+  std::vector<cv::Rect> boxes;
+  std::vector<std::string> errors;
   LocoFrameConverter converter;
   cv::Mat prev;
   bool have_prev = false;
@@ -420,20 +425,24 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
   GstBuffer *data = NULL;
   try {
     GST_OBJECT_LOCK (self);
-    if (p->estimator_dirty || !p->estimator) {
-      locomotion::FlowParams params;
-      params.method = p->method == GST_MOTION_FLOW_METHOD_DIS
-                          ? locomotion::FlowMethod::Dis
-                          : locomotion::FlowMethod::BlockMatching;
-      params.block_size = p->block_size;
-      params.search_range = p->search_range;
-      params.step = p->step;
-      params.min_contrast = p->min_contrast;
-      p->estimator = std::make_unique<locomotion::FlowEstimator> (params);
-      p->estimator_dirty = false;
-    }
+    locomotion::FlowParams params;
+    params.method = p->method == GST_MOTION_FLOW_METHOD_DIS ? locomotion::FlowMethod::Dis
+                                                            : locomotion::FlowMethod::BlockMatching;
+    params.block_size = p->block_size;
+    params.search_range = p->search_range;
+    params.step = p->step;
+    params.min_contrast = p->min_contrast;
+    const bool rebuild = p->estimator_dirty;
+    p->estimator_dirty = false;
     const bool show = p->show_flow;
     GST_OBJECT_UNLOCK (self);
+    if (rebuild)
+      p->estimators.clear ();
+    /* Throws here, in this thread, for bad settings. */
+    if (p->estimators.empty ())
+      p->estimators.push_back (std::make_unique<locomotion::FlowEstimator> (params));
+    while (p->estimators.size () < tracks->n_tracks)
+      p->estimators.push_back (std::make_unique<locomotion::FlowEstimator> (params));
 
     const cv::Size size (GST_VIDEO_FRAME_WIDTH (frame), GST_VIDEO_FRAME_HEIGHT (frame));
     const cv::Mat &gray = p->converter.to_gray (frame, size);
@@ -452,12 +461,33 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
             mask_meta->mask_stride);
         mask_scale = (double)mask_meta->mask_width / mask_meta->frame_width;
       }
+      p->boxes.resize (tracks->n_tracks);
       for (guint i = 0; i < tracks->n_tracks; i++) {
         const GstLocoTrack &t = tracks->tracks[i];
-        const cv::Rect box ((int)std::floor (t.x), (int)std::floor (t.y), (int)std::ceil (t.w),
+        p->boxes[i] = cv::Rect ((int)std::floor (t.x), (int)std::floor (t.y), (int)std::ceil (t.w),
             (int)std::ceil (t.h));
-        p->estimator->compute (p->prev, gray, box, p->fields[i], mask, mask_scale);
-        if (p->fields[i].method != p->estimator->params ().method && !p->warned_fallback) {
+      }
+      /* Tracks in parallel (OpenCV's thread pool; one track: this thread). Errors are kept per
+       * track and the first one thrown here. */
+      p->errors.assign (tracks->n_tracks, std::string ());
+      const cv::Mat &prev = p->prev;
+      cv::parallel_for_ (cv::Range (0, (int)tracks->n_tracks), [&] (const cv::Range &range) {
+        for (int i = range.start; i < range.end; i++) {
+          try {
+            p->estimators[i]->compute (prev, gray, p->boxes[i], p->fields[i], mask, mask_scale);
+          } catch (const std::exception &e) {
+            p->errors[i] = e.what ();
+          }
+        }
+      });
+      for (guint i = 0; i < tracks->n_tracks; i++) {
+        if (!p->errors[i].empty ()) {
+          if (mask_map.memory)
+            gst_buffer_unmap (mask_meta->mask, &mask_map);
+          throw std::runtime_error (p->errors[i]);
+        }
+        const GstLocoTrack &t = tracks->tracks[i];
+        if (p->fields[i].method != params.method && !p->warned_fallback) {
           GST_ELEMENT_WARNING (self, STREAM, FAILED,
               ("motionflow measured some tracks by block matching instead of DIS."),
               ("The frame (%dx%d) is too small for DIS's pyramid around track %u.", size.width,
