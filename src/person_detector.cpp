@@ -1,5 +1,7 @@
 #include "locomotion/person_detector.hpp"
 
+#include <opencv2/imgproc.hpp>
+
 #include <algorithm>
 #include <cmath>
 #include <optional>
@@ -78,6 +80,12 @@ PersonDetector::PersonDetector(const DetectionParams &p) : params_(p)
   check(p.head_rise_m >= 0 && p.shoulder_half_width_m > 0,
         "head rise must be >= 0 and shoulder half width positive");
   check(p.min_fill >= 0 && p.min_fill <= 1, "minimum fill must be within [0, 1]");
+  check(p.cut_column_fill >= 0 && p.cut_column_fill < 1 && p.trim_column_fill >= 0 &&
+            p.trim_column_fill <= p.cut_column_fill,
+        "need 0 <= trim column fill <= cut column fill < 1");
+  check(p.min_part_width_m >= 0, "minimum width of a part must not be negative");
+  check(p.expected_depth_band >= 0 && p.min_expected_gap >= 0,
+        "expected depth band and gap must not be negative");
   check(p.expected_inside > 0 && p.expected_inside <= 1,
         "expected-box inside fraction must be within (0, 1]");
   check(p.expected_margin >= 0, "expected-box margin must not be negative");
@@ -177,6 +185,9 @@ void PersonDetector::detect(const cv::Mat &mask, double mask_scale, const std::v
   mask_ = mask;
   scale_ = mask_scale;
   people.clear();
+  // Foreground as 0/1 so that column sums count it (shadows, 127, are not foreground).
+  cv::threshold(mask_, fg_, kMaskForeground - 1, 1, cv::THRESH_BINARY);
+  column_sums_.create(1, mask_.cols, CV_32S);
 
   const cv::Rect whole(0, 0, frame.width, frame.height);
   fragments_.clear();
@@ -186,6 +197,7 @@ void PersonDetector::detect(const cv::Mat &mask, double mask_scale, const std::v
       fragments_.push_back({r});
   }
 
+  separate(camera);
   PersonHypothesis h;
   for (Fragment &f : fragments_)
     f.alone_ok = measure(camera, f.box, top_centre_x(f.box), h) && height_ok(h.height_m);
@@ -211,9 +223,157 @@ void PersonDetector::detect(const cv::Mat &mask, double mask_scale, const std::v
     if (people.size() - before >= 2 || (!whole_ok && people.size() > before))
       continue;
     people.resize(before);
+    if (!expected.empty() && split_expected(camera, r, expected, people))
+      continue;
+    people.resize(before);
     if (whole_ok)
       people.push_back(h);
   }
+}
+
+cv::Rect PersonDetector::foreground_box(const cv::Rect &roi, int c0, int c1) const
+{
+  const cv::Rect r = cv::boundingRect(fg_(cv::Rect(roi.x + c0, roi.y, c1 - c0, roi.height)));
+  if (r.empty())
+    return {};
+  return to_frame(r + cv::Point(roi.x + c0, roi.y), scale_);
+}
+
+void PersonDetector::separate(const Camera &camera)
+{
+  if (params_.cut_column_fill <= 0 && params_.trim_column_fill <= 0)
+    return;
+  pieces_.clear();
+  PersonHypothesis h;
+  for (const Fragment &f : fragments_) {
+    const cv::Rect roi = to_mask(f.box, scale_, mask_.size());
+    const auto foot =
+        camera.ground_point({f.box.x + f.box.width / 2.0 - 0.5, f.box.y + f.box.height - 0.5});
+    if (roi.width < 2 || !foot) {
+      pieces_.push_back(f);
+      continue;
+    }
+    const double person_px = camera.pixel_height(*foot, params_.min_height_m) / scale_;
+    const double cut = params_.cut_column_fill * person_px;
+    const double trim = params_.trim_column_fill * person_px;
+    cv::Mat sums = column_sums_.colRange(0, roi.width); // a view: reduce writes in place
+    cv::reduce(fg_(roi), sums, 0, cv::REDUCE_SUM, CV_32S);
+    const int *n = column_sums_.ptr<int>(0);
+    // Runs of body columns, each with its box and whether it is of a person's height.
+    runs_.clear();
+    for (int c = 0; c < roi.width;) {
+      if (n[c] < cut || n[c] == 0) {
+        ++c;
+        continue;
+      }
+      const int c0 = c;
+      while (c < roi.width && n[c] >= cut && n[c] > 0)
+        ++c;
+      runs_.push_back({c0, c});
+    }
+    if (runs_.empty()) { // no body anywhere: leave the whole to the gates
+      pieces_.push_back(f);
+      continue;
+    }
+    auto assess = [&](Run &r) {
+      r.box = foreground_box(roi, r.c0, r.c1);
+      r.person = !r.box.empty() && measure(camera, r.box, top_centre_x(r.box), h) &&
+                 height_ok(h.height_m) && h.width_m >= params_.min_part_width_m;
+    };
+    for (Run &r : runs_)
+      assess(r);
+    // Neighbours of which neither is a person alone are parts of one (a mask hole through a
+    // body, the halves of a person behind a pole): join them, gap included.
+    for (size_t i = 0; i + 1 < runs_.size();) {
+      if (runs_[i].person || runs_[i + 1].person) {
+        ++i;
+        continue;
+      }
+      runs_[i].c1 = runs_[i + 1].c1;
+      runs_.erase(runs_.begin() + static_cast<long>(i) + 1);
+      assess(runs_[i]);
+      if (i > 0)
+        --i; // the joined run may now join its left neighbour
+    }
+    // Each part's side reaches out to the cut (the lowest column between it and its neighbour)
+    // or the blob's side, over the columns that hold at least the trim fraction.
+    const size_t before = pieces_.size();
+    for (size_t i = 0; i < runs_.size(); ++i) {
+      int lo = 0, hi = roi.width;
+      if (i > 0)
+        lo = static_cast<int>(std::min_element(n + runs_[i - 1].c1, n + runs_[i].c0) - n) + 1;
+      if (i + 1 < runs_.size())
+        hi = static_cast<int>(std::min_element(n + runs_[i].c1, n + runs_[i + 1].c0) - n);
+      int c0 = runs_[i].c0, c1 = runs_[i].c1;
+      while (c0 > lo && n[c0 - 1] >= trim && n[c0 - 1] > 0)
+        --c0;
+      while (c1 < hi && n[c1] >= trim && n[c1] > 0)
+        ++c1;
+      // Trimmed columns narrow the box but keep its rows: the feet (the ground position) and
+      // the head may lie in them, as a foot out behind a walker does.
+      const cv::Rect cols = foreground_box(roi, c0, c1), rows = foreground_box(roi, lo, hi);
+      if (!cols.empty())
+        pieces_.push_back({cv::Rect(cols.x, rows.y, cols.width, rows.height)});
+    }
+    // Trimmed to narrower than a person (a thin mask of someone side on, who keeps a foot out
+    // there): the whole blob was the person's width.
+    if (pieces_.size() == before + 1 && pieces_.back().box != f.box &&
+        (!measure(camera, pieces_.back().box, top_centre_x(pieces_.back().box), h) ||
+         h.width_m < params_.min_width_m))
+      pieces_.back() = f;
+  }
+  fragments_.swap(pieces_);
+}
+
+bool PersonDetector::split_expected(const Camera &camera, const cv::Rect &box,
+                                    const std::vector<cv::Rect> &expected,
+                                    std::vector<PersonHypothesis> &people)
+{
+  const cv::Rect roi = to_mask(box, scale_, mask_.size());
+  centres_.clear();
+  const int bottom = box.y + box.height;
+  for (const cv::Rect &e : expected) {
+    const double cx = e.x + e.width / 2.0;
+    const int overlap = std::min(bottom, e.y + e.height) - std::max(box.y, e.y);
+    if (cx >= box.x && cx < box.x + box.width && 2 * overlap >= e.height &&
+        std::abs(e.y + e.height - bottom) <= params_.expected_depth_band * e.height)
+      centres_.push_back({cx / scale_ - roi.x, e.width / scale_}); // ROI mask columns
+  }
+  if (centres_.size() < 2 || roi.width < 2)
+    return false;
+  std::sort(centres_.begin(), centres_.end());
+  // Two expected people closer than min_expected_gap of their width are one seen twice, or one
+  // behind the other: nothing to split between.
+  for (size_t i = 0; i + 1 < centres_.size(); ++i)
+    if (centres_[i + 1].first - centres_[i].first <
+        params_.min_expected_gap * 0.5 * (centres_[i].second + centres_[i + 1].second))
+      return false;
+  cv::Mat sums = column_sums_.colRange(0, roi.width);
+  cv::reduce(fg_(roi), sums, 0, cv::REDUCE_SUM, CV_32S);
+  const int *n = column_sums_.ptr<int>(0);
+  PersonHypothesis h;
+  int c0 = 0;
+  for (size_t i = 0; i < centres_.size(); ++i) {
+    int c1 = roi.width;
+    if (i + 1 < centres_.size()) {
+      const double a = centres_[i].first, b = centres_[i + 1].first, gap = b - a;
+      const int lo = std::clamp(static_cast<int>(std::ceil(a + gap / 4)), c0 + 1, roi.width - 1);
+      const int hi = std::clamp(static_cast<int>(b - gap / 4) + 1, lo + 1, roi.width);
+      // The lowest column, of equals the nearest to the middle (a flat block splits evenly).
+      const double mid = 0.5 * (a + b);
+      c1 = lo;
+      for (int c = lo + 1; c < hi; ++c)
+        if (n[c] < n[c1] || (n[c] == n[c1] && std::abs(c - mid) < std::abs(c1 - mid)))
+          c1 = c;
+    }
+    const cv::Rect part = foreground_box(roi, c0, std::max(c1, c0 + 1));
+    c0 = c1;
+    if (part.empty() || !measure(camera, part, top_centre_x(part), h) ||
+        !plausible(h, fill_needed(true)))
+      return false;
+    people.push_back(h);
+  }
+  return true;
 }
 
 void PersonDetector::merge_expected(const Camera &camera, const std::vector<cv::Rect> &expected)

@@ -8,6 +8,7 @@
 #include <Eigen/Core>
 #include <opencv2/core.hpp>
 
+#include <utility>
 #include <vector>
 
 namespace locomotion
@@ -34,6 +35,17 @@ struct DetectionParams {
   double shoulder_half_width_m = 0.25;
   // Fraction of foreground pixels a person's box must hold (rejects sparse chance merges).
   double min_fill = 0.25;
+  // Column profile of a blob (foreground per column as a fraction of the image height of a
+  // min_height_m person there). A blob is cut where the profile falls below cut_column_fill
+  // between two parts that are each of a person's height (a hand held between two people, a
+  // flapping tape that joins two blobs), at the profile's lowest column there; the people keep
+  // the columns next to them down to trim_column_fill (legs astride, an arm swinging) and lose
+  // those below it at their sides (what they carry, the tape). 0 turns either off.
+  // A part is a person's if it is of a person's height and at least min_part_width_m wide
+  // (narrower ones are halves of a person, as a pole in front of them leaves).
+  double cut_column_fill = 0.05;
+  double trim_column_fill = 0.05;
+  double min_part_width_m = 0.25;
   // Fragments that lie within the box where a tracked person is expected (at least
   // expected_inside of each fragment's box inside it, the box grown by expected_margin of its
   // width and height per side) are taken as pieces of that person and merged first; such a
@@ -41,6 +53,15 @@ struct DetectionParams {
   double expected_inside = 0.7;
   double expected_margin = 0.15;
   double guided_fill_ratio = 0.5;
+  // A blob that holds two or more expected people side by side (each expected box's centre
+  // column inside it, their feet within expected_depth_band of the box's height of the blob's
+  // bottom) and shows no heads to split at is cut between them, at the lowest column of its
+  // profile in the middle half between each two centres, if every part is a plausible person:
+  // people who walk together keep their own boxes.
+  // Expected people whose centres are closer than min_expected_gap of their mean width are not
+  // split apart (one person tracked twice, or one behind the other).
+  double expected_depth_band = 0.2;
+  double min_expected_gap = 0.7;
 };
 
 // One detected person in frame pixels and on the ground.
@@ -94,10 +115,19 @@ private:
   double top_centre_x(const cv::Rect &frame_box) const;
   bool height_ok(double h) const;
   bool plausible(const PersonHypothesis &p, double min_fill) const;
+  // Trims and cuts the fragments at columns of too little foreground (see min_column_fill).
+  void separate(const Camera &camera);
+  // Frame-pixel box of the foreground within mask columns c0..c1 (exclusive) of mask box roi;
+  // empty if there is none.
+  cv::Rect foreground_box(const cv::Rect &roi, int c0, int c1) const;
   // Merges the fragments that lie in one expected box only (see DetectionParams).
   void merge_expected(const Camera &camera, const std::vector<cv::Rect> &expected);
   // Merges overlapping pairs of fragments too short alone into plausible people.
   void merge_pairs(const Camera &camera);
+  // Splits a box between the expected people side by side in it (see expected_depth_band);
+  // appends the parts and returns true if there are two or more and all are plausible.
+  bool split_expected(const Camera &camera, const cv::Rect &box,
+                      const std::vector<cv::Rect> &expected, std::vector<PersonHypothesis> &people);
   // Splits one wide box at its head candidates; appends the plausible people.
   void split(const Camera &camera, const cv::Rect &box, std::vector<PersonHypothesis> &people);
 
@@ -117,8 +147,19 @@ private:
   {
     return guided ? params_.guided_fill_ratio * params_.min_fill : params_.min_fill;
   }
-  std::vector<Fragment> fragments_;
+  std::vector<Fragment> fragments_, pieces_;
   std::vector<int> top_, bottom_, heads_;
+  // The mask's foreground as 0/1 (frame-sized, rebuilt per frame), its column sums over one
+  // fragment (a full-width row, used in part) and the column runs of body found there.
+  cv::Mat fg_, column_sums_;
+  struct Run {
+    int c0, c1;          // mask columns, c1 exclusive
+    cv::Rect box;        // frame pixels
+    bool person = false; // a person's height and width by itself
+  };
+  std::vector<Run> runs_;
+  // Centre column and width (mask pixels) of each expected person in one box.
+  std::vector<std::pair<double, double>> centres_;
 };
 
 } // namespace locomotion

@@ -5,6 +5,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
+
 using namespace locomotion;
 using tracker_scene::Scene;
 
@@ -137,6 +140,126 @@ TEST(PersonDetector, RejectsBadInput)
   p = {};
   p.min_fill = 1.5;
   EXPECT_THROW(PersonDetector{p}, std::invalid_argument);
+  p = {};
+  p.trim_column_fill = 0.3; // above the cut fill
+  EXPECT_THROW(PersonDetector{p}, std::invalid_argument);
+  p = {};
+  p.min_part_width_m = -0.1;
+  EXPECT_THROW(PersonDetector{p}, std::invalid_argument);
+  p = {};
+  p.expected_depth_band = -1;
+  EXPECT_THROW(PersonDetector{p}, std::invalid_argument);
+}
+
+namespace
+{
+
+// Frame-pixel box where an upright person of height h, 0.45 m wide, stands at (x, y).
+cv::Rect upright(const Camera &cam, double x, double y, double h = 1.75)
+{
+  const cv::Point2d foot = cam.project(Eigen::Vector3d(x, y, 0));
+  const cv::Point2d head = cam.project(Eigen::Vector3d(x, y, h));
+  const double half_w = 0.225 * across_px_per_m(cam, Eigen::Vector3d(x, y, 0));
+  return cv::Rect(cv::Point(int(std::lround(foot.x - half_w)), int(std::lround(head.y))),
+                  cv::Point(int(std::lround(foot.x + half_w)), int(std::lround(foot.y))));
+}
+
+std::vector<PersonHypothesis> by_x(std::vector<PersonHypothesis> people)
+{
+  std::sort(people.begin(), people.end(),
+            [](const auto &a, const auto &b) { return a.ground.x() < b.ground.x(); });
+  return people;
+}
+
+} // namespace
+
+TEST_P(DetectorAtScale, ATapeJoiningTwoPeopleIsCutAndTrimmedOff)
+{
+  // A 3 cm band at chest height (a flapping tape) joins two people 1 m apart into one blob: each
+  // is found with their own body's width, none of the tape.
+  const Camera cam = tracker_scene::test_camera();
+  Scene scene(cam, GetParam());
+  scene.person(0.0, 8, 1.72);
+  scene.person(1.0, 8, 1.78);
+  scene.quad(0.2, 0.8, 8, 1.2, 1.23);
+  ASSERT_EQ(scene.blobs().size(), 1u);
+  const auto people = by_x(detect(scene));
+  ASSERT_EQ(people.size(), 2u);
+  const double truth_x[] = {0.0, 1.0}, truth_h[] = {1.72, 1.78};
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_NEAR(people[i].ground.x(), truth_x[i], 0.1);
+    EXPECT_NEAR(people[i].ground.y(), 8, 0.1);
+    EXPECT_NEAR(people[i].height_m, truth_h[i], 0.05);
+    EXPECT_NEAR(people[i].width_m, 0.45, 0.1) << "person " << i << " box " << people[i].box;
+  }
+}
+
+TEST_P(DetectorAtScale, WhatAPersonHoldsOutIsNotTheirWidth)
+{
+  // A 3 cm pole held out 0.5 m to the side at hip height.
+  const Camera cam = tracker_scene::test_camera();
+  Scene scene(cam, GetParam());
+  scene.person(0.5, 9, 1.75);
+  scene.quad(0.725, 1.225, 9, 0.97, 1.0);
+  const auto people = detect(scene);
+  ASSERT_EQ(people.size(), 1u);
+  EXPECT_NEAR(people[0].width_m, 0.45, 0.08);
+  EXPECT_NEAR(people[0].ground.x(), 0.5, 0.1);
+  EXPECT_NEAR(people[0].height_m, 1.75, 0.05);
+}
+
+TEST_P(DetectorAtScale, APersonBehindAPoleIsOne)
+{
+  // A 6 cm pole hides a band down the middle of the body but for the feet: the halves are too
+  // narrow to be people and stay one.
+  const Camera cam = tracker_scene::test_camera();
+  Scene scene(cam, GetParam());
+  const double x = -0.5, y = 8, shoulders = 0.82 * 1.75;
+  scene.quad(x - 0.225, x - 0.03, y, 0, shoulders);
+  scene.quad(x + 0.03, x + 0.225, y, 0, shoulders);
+  scene.quad(x - 0.1, x - 0.03, y, shoulders, 1.75);
+  scene.quad(x + 0.03, x + 0.1, y, shoulders, 1.75);
+  scene.quad(x - 0.225, x + 0.225, y, 0, 0.1);
+  ASSERT_EQ(scene.blobs().size(), 1u);
+  const auto people = detect(scene);
+  ASSERT_EQ(people.size(), 1u);
+  EXPECT_NEAR(people[0].ground.x(), x, 0.1);
+  EXPECT_NEAR(people[0].height_m, 1.75, 0.05);
+}
+
+TEST(PersonDetector, ABlobOfTwoExpectedPeopleSideBySideIsSplitBetweenThem)
+{
+  // Two people shoulder to shoulder without a head to tell them apart (one flat block 0.9 m
+  // wide): one person by itself, two where two tracks expect them side by side.
+  const Camera cam = tracker_scene::test_camera();
+  Scene scene(cam, 1);
+  const double y = 8;
+  scene.quad(-0.45, 0.45, y, 0, 1.75);
+  PersonDetector detector;
+  std::vector<PersonHypothesis> people;
+  detector.detect(scene.mask, scene.scale, scene.blobs(), cam, people);
+  ASSERT_EQ(people.size(), 1u);
+
+  detector.detect(scene.mask, scene.scale, scene.blobs(), cam,
+                  {upright(cam, -0.225, y), upright(cam, 0.225, y)}, people);
+  people = by_x(people);
+  ASSERT_EQ(people.size(), 2u);
+  EXPECT_NEAR(people[0].ground.x(), -0.225, 0.1);
+  EXPECT_NEAR(people[1].ground.x(), 0.225, 0.1);
+  for (const auto &h : people) {
+    EXPECT_NEAR(h.ground.y(), y, 0.1);
+    EXPECT_NEAR(h.height_m, 1.75, 0.05);
+    EXPECT_NEAR(h.width_m, 0.45, 0.08);
+  }
+
+  // Two expected boxes almost on one another (one person tracked twice), or one person expected
+  // 2 m behind the other (crossing in depth): nothing to split.
+  detector.detect(scene.mask, scene.scale, scene.blobs(), cam,
+                  {upright(cam, -0.05, y), upright(cam, 0.05, y)}, people);
+  EXPECT_EQ(people.size(), 1u);
+  detector.detect(scene.mask, scene.scale, scene.blobs(), cam,
+                  {upright(cam, -0.225, y), upright(cam, 0.3, y + 2)}, people);
+  EXPECT_EQ(people.size(), 1u);
 }
 
 TEST(PersonDetector, PiecesInsideAnExpectedBoxMakeOnePerson)
