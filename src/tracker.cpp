@@ -27,6 +27,7 @@ PersonTracker::PersonTracker(const Camera &camera, const TrackerParams &p)
 {
   check(p.gate_chi2 > 0 && std::isfinite(p.gate_chi2), "gate_chi2 must be a positive number");
   check(p.gate_max_m > 0, "gate_max_m must be positive (metres)");
+  check(p.image_cost >= 0 && std::isfinite(p.image_cost), "image_cost must not be negative");
   check(p.confirm_frames >= 1, "confirm-frames must be at least 1");
   check(p.tentative_drop_frames >= 1, "tentative_drop_frames must be at least 1");
   check(p.drop_frames >= 1, "drop-frames must be at least 1");
@@ -58,12 +59,13 @@ void PersonTracker::update(const cv::Mat &mask, double mask_scale, const std::ve
   predict_all(started_ ? t - last_t_ : 0.0);
   // Where the tracked people should be now: their fragments are grouped there first.
   expected_.clear();
-  for (const Entry &e : entries_)
-    if (e.track.status != TrackStatus::Tentative) {
-      const cv::Rect r = upright_box(e.filter.position(), e.track.height_m, e.track.width_m);
-      if (!r.empty())
-        expected_.push_back(r);
-    }
+  predicted_.clear();
+  for (const Entry &e : entries_) {
+    const cv::Rect r = upright_box(e.filter.position(), e.track.height_m, e.track.width_m);
+    predicted_.push_back(r);
+    if (e.track.status != TrackStatus::Tentative && !r.empty())
+      expected_.push_back(r);
+  }
   detector_.detect(mask, mask_scale, blobs, camera_, expected_, detections_);
   associate();
   reacquire(t);
@@ -132,11 +134,16 @@ void PersonTracker::associate()
       const cv::Rect &a = entries_[i].track.box, &b = detections_[j].box;
       const double inter = (a & b).area(), uni = a.area() + b.area() - inter;
       const bool overlaps = uni > 0 && inter / uni >= params_.gate_iou;
+      // Where the person should be in the image: the column is measured far better than the
+      // depth, so of two people side by side the one the predicted box covers comes first.
+      const cv::Rect &p = predicted_[static_cast<size_t>(i)];
+      const double p_inter = (p & b).area(), p_uni = p.area() + b.area() - p_inter;
+      const double miss = 1 - (p_uni > 0 ? p_inter / p_uni : 0);
       // Overlap in the image admits the pair at the gate's cost: ground matches come first.
-      cost_[static_cast<size_t>(i) * cols + j] = !gated ? d2
-                                                 : overlaps
-                                                     ? params_.gate_chi2 * 0.999
-                                                     : std::numeric_limits<double>::infinity();
+      cost_[static_cast<size_t>(i) * cols + j] =
+          !gated     ? std::min(d2 + params_.image_cost * miss * miss, params_.gate_chi2 * 0.999)
+          : overlaps ? params_.gate_chi2 * 0.999
+                     : std::numeric_limits<double>::infinity();
     }
   }
   solver_.solve(cost_, rows, cols, params_.gate_chi2, match_);

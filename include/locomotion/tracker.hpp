@@ -32,6 +32,10 @@ struct TrackerParams {
   // when the ground gate rejects it: a mask that loses the feet for a frame moves the foot point
   // far in depth while the box barely moves.
   double gate_iou = 0.4;
+  // Added to the squared Mahalanobis distance of a detection within the gate: image_cost times
+  // (1 - IoU)² of its box with the track's predicted box. A person's column in the image is
+  // measured far better than their depth, which tells apart people walking side by side.
+  double image_cost = 9.21;
   // A lost track that the gates above leave unmatched may take an unmatched detection within
   // the distance a person moving at reacquire_speed_mps covers since it was last seen (plus
   // twice the measurement noise, at most gate_max_m), if their heights differ by at most
@@ -148,7 +152,7 @@ private:
   std::vector<Entry> entries_;
   std::vector<Track> tracks_;
   std::vector<PersonHypothesis> detections_;
-  std::vector<cv::Rect> expected_;
+  std::vector<cv::Rect> expected_, predicted_; // predicted boxes of the confirmed, of all
   std::vector<double> cost_;
   std::vector<int> match_, rows_, cols_, second_match_;
   std::vector<char> used_;

@@ -199,6 +199,44 @@ TEST(PersonTracker, TwoPeopleSideBySideInOneBlobGiveTwoTracks)
   }
 }
 
+TEST(PersonTracker, PeopleWhoWalkTogetherKeepTheirIdsWhereTheirBlobShowsNoHeads)
+{
+  // Two people walk away side by side, 0.45 m apart: for a second their blob is one flat block
+  // with no heads to split at (as a mask often is at a distance); the tracks split it between
+  // them, both stay detected, and each keeps its person.
+  const Camera cam = tracker_scene::test_camera();
+  Scene scene(cam, 1);
+  PersonTracker tracker(cam);
+  auto y_at = [](double t) { return 6 + 1.2 * t; };
+  auto draw = [&](Scene &s, double t) {
+    const bool merged = t >= 1.0 && t < 2.0;
+    if (merged) {
+      s.quad(-0.45, 0.45, y_at(t), 0, 1.75);
+    } else {
+      s.person(-0.225, y_at(t), 1.75);
+      s.person(0.225, y_at(t), 1.75);
+    }
+  };
+  run(tracker, scene, 30, draw);
+  ASSERT_EQ(confirmed_count(tracker), 2);
+  const int left = nearest(tracker, {-0.225, y_at(29 / kFps)})->id;
+  const int right = nearest(tracker, {0.225, y_at(29 / kFps)})->id;
+  ASSERT_NE(left, right);
+  run(
+      tracker, scene, 60, draw,
+      [&](int i, double t) {
+        ASSERT_EQ(tracker.tracks().size(), 2u) << "frame " << i;
+        for (const Track &k : tracker.tracks()) {
+          EXPECT_EQ(k.status, TrackStatus::Confirmed) << "frame " << i;
+          EXPECT_EQ(k.misses, 0) << "frame " << i << " id " << k.id;
+          const double x = k.id == left ? -0.225 : 0.225;
+          EXPECT_LT((k.ground - Eigen::Vector2d(x, y_at(t))).norm(), 0.25)
+              << "frame " << i << " id " << k.id << " at " << k.ground.transpose();
+        }
+      },
+      30);
+}
+
 TEST(PersonTracker, AFragmentedPersonGivesOneTrack)
 {
   const Camera cam = tracker_scene::test_camera();
@@ -402,6 +440,9 @@ TEST(PersonTracker, RejectsBadInput)
   const Camera cam = tracker_scene::test_camera();
   TrackerParams p;
   p.confirm_frames = 0;
+  EXPECT_THROW(PersonTracker(cam, p), std::invalid_argument);
+  p = {};
+  p.image_cost = -1;
   EXPECT_THROW(PersonTracker(cam, p), std::invalid_argument);
   p = {};
   p.kalman.measurement_m = -1;
