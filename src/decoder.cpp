@@ -114,7 +114,8 @@ LocomotionDecoder::LocomotionDecoder(const LocomotionModel &model, const Camera 
   if (params.latency < 0)
     throw std::invalid_argument("LocomotionDecoder: latency must be 0 or more frames, got " +
                                 std::to_string(params.latency));
-  // Windows of fewer than two frames each side of the decided one would only add noise.
+  // A centred window needs a frame on each side of the decided one; below that, the tracker's
+  // speed.
   const int half = int(std::lround(0.5 * params.speed_window_s * fps));
   speed_half_window_ = half >= 1 ? std::min(half, params.latency) : 0;
 }
