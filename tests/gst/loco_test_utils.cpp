@@ -122,7 +122,17 @@ std::vector<ChainFrame> run_tracking_chain(const std::string &video, const std::
     out.push_back(std::move(o));
     gst_sample_unref(sample);
   }
-  GstBus *bus = gst_element_get_bus(pipe);
+  error = take_pipeline_error(pipe);
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_object_unref(sink);
+  gst_object_unref(pipe);
+  return out;
+}
+
+std::string take_pipeline_error(GstElement *pipeline)
+{
+  std::string error;
+  GstBus *bus = gst_element_get_bus(pipeline);
   if (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
     GError *e = nullptr;
     gchar *dbg = nullptr;
@@ -133,10 +143,7 @@ std::vector<ChainFrame> run_tracking_chain(const std::string &video, const std::
     gst_message_unref(m);
   }
   gst_object_unref(bus);
-  gst_element_set_state(pipe, GST_STATE_NULL);
-  gst_object_unref(sink);
-  gst_object_unref(pipe);
-  return out;
+  return error;
 }
 
 std::vector<locomotion::ObservedTrack> observed_tracks(const ChainFrame &frame)

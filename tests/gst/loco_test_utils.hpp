@@ -53,4 +53,7 @@ std::vector<ChainFrame> run_tracking_chain(const std::string &video, const std::
 // The confirmed and lost tracks of a frame, for scoring (tentative ones are not yet people).
 std::vector<locomotion::ObservedTrack> observed_tracks(const ChainFrame &frame);
 
+// The first error posted on a pipeline's bus, "message: debug", popped; "" when there is none.
+std::string take_pipeline_error(GstElement *pipeline);
+
 } // namespace loco_test

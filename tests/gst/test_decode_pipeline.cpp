@@ -2,6 +2,7 @@
 // phases against the scene's truth, the bus messages, the JSON Lines and BVH outputs.
 #include <glib.h>
 #include "../common/test_data.hpp"
+#include "loco_test_utils.hpp"
 #include <gst/app/gstappsink.h>
 #include <gst/gst.h>
 #include <gst/video/video.h>
@@ -86,15 +87,7 @@ std::vector<cv::Mat> pull_frames(const std::string &launch, std::string &error)
     }
     gst_sample_unref(sample);
   }
-  GstBus *bus = gst_element_get_bus(pipe);
-  if (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
-    GError *e = nullptr;
-    gst_message_parse_error(m, &e, nullptr);
-    error = e->message;
-    g_error_free(e);
-    gst_message_unref(m);
-  }
-  gst_object_unref(bus);
+  error = loco_test::take_pipeline_error(pipe);
   gst_element_set_state(pipe, GST_STATE_NULL);
   gst_object_unref(sink);
   gst_object_unref(pipe);

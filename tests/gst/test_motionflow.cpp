@@ -375,15 +375,8 @@ std::map<std::pair<int, guint>, TrackFlow> flow_on_vtest(const char *method, int
     }
     gst_sample_unref(sample);
   }
-  GstBus *bus = gst_element_get_bus(pipe);
-  if (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
-    GError *e = nullptr;
-    gst_message_parse_error(m, &e, nullptr);
-    ADD_FAILURE() << method << ": " << e->message;
-    g_error_free(e);
-    gst_message_unref(m);
-  }
-  gst_object_unref(bus);
+  if (const std::string error = loco_test::take_pipeline_error(pipe); !error.empty())
+    ADD_FAILURE() << method << ": " << error;
   gst_element_set_state(pipe, GST_STATE_NULL);
   gst_object_unref(sink);
   gst_object_unref(pipe);
