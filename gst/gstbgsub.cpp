@@ -44,8 +44,11 @@
 
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
+#include <stdexcept>
+#include <string>
 #include <vector>
 
 GST_DEBUG_CATEGORY_STATIC (gst_bg_sub_debug);
@@ -87,6 +90,12 @@ typedef enum {
 #define DEFAULT_PROP_MIN_BLOB_AREA 100
 #define DEFAULT_PROP_SHOW_MASK FALSE
 
+/* Smallest side in pixels a frame reduced by scale may keep. People 40 to 65 px tall in a
+ * 320x240 view were tracked from their first second at 160x120 (as 640x480 frames at 0.25 are),
+ * found late and lost at 106x80, and two people crossing not at all at 80x60 or less: there
+ * they are a few mask pixels wide. */
+#define MIN_WORK_SIDE 120
+
 /* C++ state, made with new in init and deleted in finalize. */
 struct GstBgSubPrivate {
   /* Properties (under the object lock). */
@@ -107,6 +116,8 @@ struct GstBgSubPrivate {
   bool model_dirty = true;
   /* learning-rate, morph-size or min-blob-area changed: apply without a restart. */
   bool tuning_dirty = false;
+  /* The negotiated frame size, so that a scale too small for it is refused when set. */
+  cv::Size frame_size;
 
   /* Streaming state. */
   std::unique_ptr<locomotion::BackgroundSubtractor> model;
@@ -122,6 +133,8 @@ struct GstBgSubPrivate {
   std::vector<cv::Rect> hold;
   cv::Size hold_size;
   std::vector<cv::Rect> held_work;
+  /* The streaming thread's copy of hold (taken under the lock, used outside it). */
+  std::vector<cv::Rect> hold_copy;
 };
 
 struct _GstBgSub {
@@ -285,7 +298,11 @@ gst_bg_sub_class_init (GstBgSubClass *klass)
   g_object_class_install_property (gobject_class, PROP_SCALE,
       g_param_spec_double ("scale", "Scale",
           "Process frames at this fraction of their size, for speed (0.5 = a quarter of the "
-          "pixels); the mask meta still covers the full frame; restarts the model",
+          "pixels); the mask meta still covers the full frame; the reduced frame's smaller side "
+          "must keep at least 120 pixels (320x240: scale 0.5 or more; 640x480: 0.25), else "
+          "people are too few pixels to find (an error at negotiation; in PLAYING a warning and "
+          "the scale in use is kept); "
+          "restarts the model",
           0.05, 1.0, DEFAULT_PROP_SCALE, flags));
   /**
    * GstBgSub:morph-size:
@@ -354,11 +371,18 @@ gst_bg_sub_finalize (GObject *object)
   G_OBJECT_CLASS (parent_class)->finalize (object);
 }
 
+static cv::Size gst_bg_sub_work_size (cv::Size frame, double scale);
+static bool gst_bg_sub_scale_fits (cv::Size frame, double scale);
+static double gst_bg_sub_min_scale (cv::Size frame);
+
 static void
 gst_bg_sub_set_property (GObject *object, guint prop_id, const GValue *value, GParamSpec *pspec)
 {
   GstBgSub *self = GST_BG_SUB (object);
   GstBgSubPrivate *p = self->priv;
+  /* A scale too small for the frames flowing is refused (said once the lock is released). */
+  double refused_scale = 0, kept_scale = 0;
+  cv::Size refused_for;
 
   GST_OBJECT_LOCK (self);
   switch (prop_id) {
@@ -400,10 +424,18 @@ gst_bg_sub_set_property (GObject *object, guint prop_id, const GValue *value, GP
       p->shadow_texture = g_value_get_double (value);
       p->model_dirty = true;
       break;
-    case PROP_SCALE:
-      p->scale = g_value_get_double (value);
+    case PROP_SCALE: {
+      const double scale = g_value_get_double (value);
+      if (p->frame_size.width > 0 && !gst_bg_sub_scale_fits (p->frame_size, scale)) {
+        refused_scale = scale;
+        kept_scale = p->scale;
+        refused_for = p->frame_size;
+        break;
+      }
+      p->scale = scale;
       p->model_dirty = true;
       break;
+    }
     case PROP_MORPH_SIZE:
       p->morph_size = g_value_get_int (value);
       p->tuning_dirty = true;
@@ -420,6 +452,15 @@ gst_bg_sub_set_property (GObject *object, guint prop_id, const GValue *value, GP
       break;
   }
   GST_OBJECT_UNLOCK (self);
+  if (refused_scale > 0) {
+    const cv::Size work = gst_bg_sub_work_size (refused_for, refused_scale);
+    GST_ELEMENT_WARNING (self, RESOURCE, SETTINGS,
+        ("bgsub scale=%g is too small for %dx%d frames; scale %g stays in use.", refused_scale,
+            refused_for.width, refused_for.height, kept_scale),
+        ("It would process them at %dx%d pixels, where a person is a few pixels tall and "
+         "nothing is found; the smaller side needs at least %d pixels. Set scale=%.2f or more.",
+            work.width, work.height, MIN_WORK_SIDE, gst_bg_sub_min_scale (refused_for)));
+  }
 }
 
 static void
@@ -481,8 +522,11 @@ gst_bg_sub_stop (GstBaseTransform *trans)
 {
   GstBgSub *self = GST_BG_SUB (trans);
   self->priv->model.reset ();
+  GST_OBJECT_LOCK (self);
   self->priv->hold.clear ();
   self->priv->hold_size = cv::Size ();
+  self->priv->frame_size = cv::Size ();
+  GST_OBJECT_UNLOCK (self);
   loco_buffer_pool_clear (&self->priv->mask_pool);
   return TRUE;
 }
@@ -519,39 +563,81 @@ gst_bg_sub_src_event (GstBaseTransform *trans, GstEvent *event)
   return GST_BASE_TRANSFORM_CLASS (parent_class)->src_event (trans, event);
 }
 
+/* The size frames are processed at. */
+static cv::Size
+gst_bg_sub_work_size (cv::Size frame, double scale)
+{
+  return cv::Size (std::max (1, (int)std::lround (frame.width * scale)),
+      std::max (1, (int)std::lround (frame.height * scale)));
+}
+
+/* Whether scale keeps enough of a frame to find people in: the reduced frame's smaller side at
+ * least MIN_WORK_SIDE pixels (a frame already smaller is processed as it is). */
+static bool
+gst_bg_sub_scale_fits (cv::Size frame, double scale)
+{
+  const cv::Size work = gst_bg_sub_work_size (frame, scale);
+  return std::min (work.width, work.height) >=
+         std::min (MIN_WORK_SIDE, std::min (frame.width, frame.height));
+}
+
+/* The smallest scale, in hundredths, that fits frames of this size. */
+static double
+gst_bg_sub_min_scale (cv::Size frame)
+{
+  const int side = std::min (frame.width, frame.height);
+  return std::min (1.0, std::ceil (100.0 * MIN_WORK_SIDE / side) / 100.0);
+}
+
 static gboolean
 gst_bg_sub_set_info (GstVideoFilter *filter, GstCaps *incaps, GstVideoInfo *in_info,
     GstCaps *outcaps, GstVideoInfo *out_info)
 {
   GstBgSub *self = GST_BG_SUB (filter);
+  GstBgSubPrivate *p = self->priv;
   (void)incaps;
   (void)outcaps;
   (void)out_info;
-  GST_DEBUG_OBJECT (self, "new format %s %dx%d: the background model restarts",
-      GST_VIDEO_INFO_NAME (in_info), GST_VIDEO_INFO_WIDTH (in_info),
-      GST_VIDEO_INFO_HEIGHT (in_info));
+  const cv::Size size (GST_VIDEO_INFO_WIDTH (in_info), GST_VIDEO_INFO_HEIGHT (in_info));
   GST_OBJECT_LOCK (self);
-  self->priv->model_dirty = true;
+  const double scale = p->scale;
+  const bool fits = gst_bg_sub_scale_fits (size, scale);
+  if (fits) {
+    p->frame_size = size;
+    p->model_dirty = true;
+  }
   GST_OBJECT_UNLOCK (self);
+  if (!fits) {
+    const cv::Size work = gst_bg_sub_work_size (size, scale);
+    GST_ELEMENT_ERROR (self, RESOURCE, SETTINGS,
+        ("bgsub scale=%g is too small for %dx%d frames.", scale, size.width, size.height),
+        ("It would process them at %dx%d pixels, where a person is a few pixels tall and "
+         "nothing is found; the smaller side needs at least %d pixels. Set scale=%.2f or more "
+         "(or leave it at 1).",
+            work.width, work.height, MIN_WORK_SIDE, gst_bg_sub_min_scale (size)));
+    return FALSE;
+  }
+  GST_DEBUG_OBJECT (self, "new format %s %dx%d: the background model restarts",
+      GST_VIDEO_INFO_NAME (in_info), size.width, size.height);
   return TRUE;
 }
 
-/* min-blob-area is in full-frame pixels; the model counts processed pixels. */
-static int
-gst_bg_sub_min_area (const GstBgSubPrivate *p)
-{
-  return (int)std::lround (p->min_blob_area * p->scale * p->scale);
-}
-
-/* (Re)builds the model and the pool of mask buffers for the current frame size. Called from the
- * streaming thread with the object lock held. */
-static void
-gst_bg_sub_rebuild (GstBgSub *self, const GstVideoInfo *info)
-{
-  GstBgSubPrivate *p = self->priv;
-  const int w = GST_VIDEO_INFO_WIDTH (info), h = GST_VIDEO_INFO_HEIGHT (info);
-
+/* What a frame is processed with, copied from the properties under the object lock: the model
+ * and its pool are built outside it, since building can throw and the error posted then takes
+ * the same lock. */
+struct BgSubSettings {
   locomotion::BackgroundParams params;
+  double scale = DEFAULT_PROP_SCALE;
+  bool rebuild = false;
+  bool retune = false;
+  bool show_mask = false;
+};
+
+/* Called with the object lock held; only copies. */
+static void
+gst_bg_sub_take_settings (GstBgSubPrivate *p, BgSubSettings &s)
+{
+  locomotion::BackgroundParams &params = s.params;
   params.method = p->method == GST_BG_SUB_METHOD_KNN ? locomotion::BackgroundMethod::Knn
                                                      : locomotion::BackgroundMethod::Mog2;
   params.history = p->history;
@@ -563,18 +649,41 @@ gst_bg_sub_rebuild (GstBgSub *self, const GstVideoInfo *info)
   params.shadow_window = p->shadow_window;
   params.shadow_min_texture = p->shadow_texture;
   params.morph_size = p->morph_size;
-  params.min_blob_area = gst_bg_sub_min_area (p);
-  p->model = std::make_unique<locomotion::BackgroundSubtractor> (params);
-  p->work_size = cv::Size (
-      std::max (1, (int)std::lround (w * p->scale)), std::max (1, (int)std::lround (h * p->scale)));
+  /* min-blob-area is in full-frame pixels; the model counts processed pixels. */
+  params.min_blob_area = (int)std::lround (p->min_blob_area * p->scale * p->scale);
+  s.scale = p->scale;
+  s.rebuild = p->model_dirty || !p->model;
+  s.retune = p->tuning_dirty;
+  s.show_mask = p->show_mask;
   p->model_dirty = false;
   p->tuning_dirty = false;
+  /* Held regions: copied here, scaled to processed pixels outside the lock. */
+  p->hold_copy.assign (p->hold.begin (), p->hold.end ());
+}
 
+/* (Re)builds the model and the pool of mask buffers for the current frame size, in the streaming
+ * thread without the object lock. A failure leaves no model, so that the next frame tries
+ * again. */
+static void
+gst_bg_sub_rebuild (GstBgSub *self, const GstVideoInfo *info, const BgSubSettings &s)
+{
+  GstBgSubPrivate *p = self->priv;
+  const cv::Size frame (GST_VIDEO_INFO_WIDTH (info), GST_VIDEO_INFO_HEIGHT (info));
+
+  p->model.reset ();
   loco_buffer_pool_clear (&p->mask_pool);
-  p->mask_stride = GST_ROUND_UP_4 (p->work_size.width);
-  p->mask_pool = loco_buffer_pool_new (p->mask_stride * p->work_size.height, 4, "mask");
-  GST_INFO_OBJECT (
-      self, "processing %dx%d frames at %dx%d", w, h, p->work_size.width, p->work_size.height);
+  p->work_size = gst_bg_sub_work_size (frame, s.scale);
+  const guint64 stride = GST_ROUND_UP_4 ((guint64)p->work_size.width);
+  const guint64 bytes = stride * (guint64)p->work_size.height;
+  if (bytes > G_MAXUINT)
+    throw std::runtime_error ("a mask of " + std::to_string (p->work_size.width) + "x" +
+                              std::to_string (p->work_size.height) +
+                              " pixels does not fit a buffer; lower scale");
+  p->mask_stride = (guint)stride;
+  p->mask_pool = loco_buffer_pool_new (bytes, 4, "mask");
+  p->model = std::make_unique<locomotion::BackgroundSubtractor> (s.params);
+  GST_INFO_OBJECT (self, "processing %dx%d frames at %dx%d", frame.width, frame.height,
+      p->work_size.width, p->work_size.height);
 }
 
 static GstFlowReturn
@@ -583,42 +692,47 @@ gst_bg_sub_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame)
   GstBgSub *self = GST_BG_SUB (filter);
   GstBgSubPrivate *p = self->priv;
   GstBuffer *mask_buf = NULL;
+  GstMapInfo map = GST_MAP_INFO_INIT;
+  bool mapped = false;
+
+  BgSubSettings s;
+  GST_OBJECT_LOCK (self);
+  gst_bg_sub_take_settings (p, s);
+  const cv::Size hold_size = p->hold_size;
+  GST_OBJECT_UNLOCK (self);
 
   try {
-    GST_OBJECT_LOCK (self);
-    if (p->model_dirty || !p->model)
-      gst_bg_sub_rebuild (self, &frame->info);
-    if (p->tuning_dirty) {
-      p->model->set_learning_rate (p->learning_rate);
-      p->model->set_cleanup (p->morph_size, gst_bg_sub_min_area (p));
-      p->tuning_dirty = false;
+    if (s.rebuild) {
+      gst_bg_sub_rebuild (self, &frame->info, s);
+    } else if (s.retune) {
+      p->model->set_learning_rate (s.params.learning_rate);
+      p->model->set_cleanup (s.params.morph_size, s.params.min_blob_area);
     }
-    const bool show_mask = p->show_mask;
     /* Held regions in processed pixels (the tracker's frames may have been scaled since). */
     p->held_work.clear ();
-    if (p->hold_size.width > 0 && p->hold_size.height > 0) {
-      const double hx = (double)p->work_size.width / p->hold_size.width;
-      const double hy = (double)p->work_size.height / p->hold_size.height;
-      for (const cv::Rect &r : p->hold)
+    if (hold_size.width > 0 && hold_size.height > 0) {
+      const double hx = (double)p->work_size.width / hold_size.width;
+      const double hy = (double)p->work_size.height / hold_size.height;
+      for (const cv::Rect &r : p->hold_copy)
         p->held_work.emplace_back ((int)std::floor (r.x * hx), (int)std::floor (r.y * hy),
             (int)std::ceil (r.width * hx), (int)std::ceil (r.height * hy));
     }
-    GST_OBJECT_UNLOCK (self);
 
     if (gst_buffer_pool_acquire_buffer (p->mask_pool, &mask_buf, NULL) != GST_FLOW_OK)
       return GST_FLOW_FLUSHING;
 
     const cv::Mat &image = p->converter.to_bgr (frame, p->work_size);
-    GstMapInfo map;
     if (!gst_buffer_map (mask_buf, &map, GST_MAP_WRITE))
       throw std::runtime_error ("could not map a mask buffer");
+    mapped = true;
     /* The core writes straight into the pooled buffer. */
     cv::Mat mask (p->work_size, CV_8UC1, map.data, p->mask_stride);
-    p->model->apply (image, p->held_work, mask, p->blobs, show_mask);
+    p->model->apply (image, p->held_work, mask, p->blobs, s.show_mask);
     CV_Assert (mask.data == map.data);
-    if (show_mask)
+    if (s.show_mask)
       loco_frame_fill_gray (frame, mask, p->show_scratch);
     gst_buffer_unmap (mask_buf, &map);
+    mapped = false;
 
     const int fw = GST_VIDEO_FRAME_WIDTH (frame), fh = GST_VIDEO_FRAME_HEIGHT (frame);
     const double sx = (double)fw / p->work_size.width, sy = (double)fh / p->work_size.height;
@@ -640,10 +754,15 @@ gst_bg_sub_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame)
     gst_buffer_unref (mask_buf);
     GST_LOG_OBJECT (self, "%zu blobs", p->meta_blobs.size ());
   } catch (const std::exception &e) {
+    if (mapped)
+      gst_buffer_unmap (mask_buf, &map);
     if (mask_buf)
       gst_buffer_unref (mask_buf);
-    GST_ELEMENT_ERROR (
-        self, LIBRARY, FAILED, ("Background subtraction failed."), ("%s", e.what ()));
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Background subtraction failed: %s", e.what ()),
+        ("On a %dx%d %s frame at scale %g. Check the properties and the input; if they are "
+         "sound, report this with the pipeline and GST_DEBUG=bgsub:5.",
+            GST_VIDEO_FRAME_WIDTH (frame), GST_VIDEO_FRAME_HEIGHT (frame),
+            GST_VIDEO_INFO_NAME (&frame->info), s.scale));
     return GST_FLOW_ERROR;
   }
   return GST_FLOW_OK;

@@ -685,7 +685,11 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
     GST_LOG_OBJECT (
         self, "frame %" G_GUINT64_FORMAT ": %zu tracks", p->frame, p->meta_tracks.size ());
   } catch (const std::exception &e) {
-    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Tracking failed."), ("%s", e.what ()));
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Tracking failed: %s", e.what ()),
+        ("At frame %" G_GUINT64_FORMAT " of %dx%d. Check the camera file and that bgsub comes "
+         "right before humantrack; if both are sound, report this with the pipeline and "
+         "GST_DEBUG=humantrack:5.",
+            p->frame, GST_VIDEO_INFO_WIDTH (&p->info), GST_VIDEO_INFO_HEIGHT (&p->info)));
     return GST_FLOW_ERROR;
   }
   p->frame++;

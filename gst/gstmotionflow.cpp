@@ -542,7 +542,12 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
   } catch (const std::exception &e) {
     if (data)
       gst_buffer_unref (data);
-    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Optical flow failed."), ("%s", e.what ()));
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Optical flow failed: %s", e.what ()),
+        ("On a %dx%d %s frame with %u tracks. Check the properties and that humantrack comes "
+         "before motionflow; if both are sound, report this with the pipeline and "
+         "GST_DEBUG=motionflow:5.",
+            GST_VIDEO_FRAME_WIDTH (frame), GST_VIDEO_FRAME_HEIGHT (frame),
+            GST_VIDEO_INFO_NAME (&frame->info), tracks->n_tracks));
     return GST_FLOW_ERROR;
   }
   return GST_FLOW_OK;

@@ -673,8 +673,11 @@ gst_skeleton_overlay_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *
             canvas, locomotion::fit_view (view, p->people, inset), p->people, style);
     }
   } catch (const std::exception &e) {
-    GST_ELEMENT_ERROR (
-        self, STREAM, FAILED, ("Drawing the locomotion overlay failed."), ("%s", e.what ()));
+    GST_ELEMENT_ERROR (self, STREAM, FAILED,
+        ("Drawing the locomotion overlay failed: %s", e.what ()),
+        ("Check that locomotiondecode comes before skeletonoverlay and that nothing between them "
+         "rewrites the metas; if so, report this with the pipeline and "
+         "GST_DEBUG=skeletonoverlay:5."));
     return GST_FLOW_ERROR;
   }
   return GST_FLOW_OK;
