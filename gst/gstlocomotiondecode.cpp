@@ -26,7 +26,11 @@
  *
  * Results can also be written as JSON Lines (`json-location`, a line per frame as frames leave;
  * `offline-json-location`, whole-sequence decoding at EOS, optionally with the linear phase fit
- * of the paper's Sec. 2.4: `smooth-phase`), and as one BVH file per track (`bvh-location`). A
+ * of the paper's Sec. 2.4: `smooth-phase`), and as one BVH file per track (`bvh-location`).
+ * Each JSON line is written whole and flushed as its frame leaves, so a pipeline that is killed
+ * leaves a valid file up to its last frame out; the whole-sequence outputs are written under a
+ * temporary name beside their own (`NAME.partial-…`) and renamed at EOS, so they are either
+ * complete or absent (a stream stopped before EOS writes none). A
  * `locomotion-mode-changed` message is posted on the bus when a track's mode changes (and when
  * its first decision leaves).
  *
@@ -55,7 +59,10 @@
 #include <locomotion/decoded_json.hpp>
 #include <locomotion/decoder.hpp>
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
@@ -122,6 +129,8 @@ struct GstLocomotionDecodePrivate {
   std::unique_ptr<locomotion::Camera> own_camera; /* from the camera property, as loaded */
   std::ofstream json, offline;
   std::string json_file, offline_file; /* their names, for errors */
+  /* What offline is written to until EOS renames it to offline_file ("" when closed). */
+  std::string offline_tmp;
 
   /* Streaming state. */
   std::unique_ptr<locomotion::Camera> upstream_camera; /* from humantrack's event */
@@ -506,6 +515,77 @@ gst_locomotion_decode_open (
   return true;
 }
 
+/* The offline output is written under a temporary name beside its own, renamed over it at EOS:
+ * a pipeline killed or stopped before leaves no half-written file under the name asked for.
+ * Opened at start; again after an EOS when more whole-sequence decoding follows (a seek back),
+ * then starting with what the finished file holds, so that it keeps every pass. */
+static bool
+gst_locomotion_decode_open_offline (GstLocomotionDecode *self, bool resume)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  if (p->offline_file.empty () || p->offline.is_open ())
+    return true;
+  /* Unique per process and element, so that two writers never share one. */
+  static std::atomic<unsigned> serial{ 0 };
+  const std::string tmp = p->offline_file + ".partial-" + std::to_string (getpid ()) + "-" +
+                          std::to_string (serial.fetch_add (1));
+  p->offline.open (tmp, std::ios::out | std::ios::trunc | std::ios::binary);
+  if (p->offline && resume) {
+    std::ifstream done (p->offline_file, std::ios::binary);
+    if (done && done.peek () != std::ifstream::traits_type::eof ())
+      p->offline << done.rdbuf ();
+  }
+  if (!p->offline) {
+    const int err = errno;
+    if (p->offline.is_open ())
+      p->offline.close ();
+    g_unlink (tmp.c_str ());
+    GST_ELEMENT_ERROR (self, RESOURCE, OPEN_WRITE,
+        ("Cannot open the offline JSON Lines file \"%s\" for writing.", p->offline_file.c_str ()),
+        ("Could not create \"%s\" beside it (%s): check that the folder exists and is "
+         "writable, or unset the property.",
+            tmp.c_str (), g_strerror (err)));
+    return false;
+  }
+  p->offline_tmp = tmp;
+  return true;
+}
+
+/* Closes the offline output and removes its temporary file: the stream did not end. */
+static void
+gst_locomotion_decode_drop_offline (GstLocomotionDecodePrivate *p)
+{
+  if (p->offline.is_open ())
+    p->offline.close ();
+  if (!p->offline_tmp.empty ())
+    g_unlink (p->offline_tmp.c_str ());
+  p->offline_tmp.clear ();
+}
+
+/* At EOS: the offline output, complete, takes its name. */
+static bool
+gst_locomotion_decode_finish_offline (GstLocomotionDecode *self)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  if (!p->offline.is_open ())
+    return true;
+  p->offline.close ();
+  const bool written = !p->offline.fail ();
+  const int err = errno;
+  if (!written || g_rename (p->offline_tmp.c_str (), p->offline_file.c_str ()) != 0) {
+    const int rename_err = written ? errno : err;
+    GST_ELEMENT_ERROR (self, RESOURCE, WRITE,
+        ("Cannot write the offline JSON Lines file \"%s\".", p->offline_file.c_str ()),
+        ("%s \"%s\" failed (%s): the disk may be full or the folder read-only; free space or "
+         "set offline-json-location elsewhere.",
+            written ? "Renaming" : "Writing", p->offline_tmp.c_str (), g_strerror (rename_err)));
+    gst_locomotion_decode_drop_offline (p);
+    return false;
+  }
+  p->offline_tmp.clear ();
+  return true;
+}
+
 static std::string gst_locomotion_decode_bvh_name (const std::string &pattern, int id);
 
 /* The BVH files are written at EOS; their folder is checked at start, so that a bad path fails
@@ -614,13 +694,12 @@ gst_locomotion_decode_start (GstLocomotionDecode *self)
   p->json_file = json_path;
   p->offline_file = offline_path;
   if (!gst_locomotion_decode_open (self, p->json, json_path, "JSON Lines") ||
-      !gst_locomotion_decode_open (self, p->offline, offline_path, "offline JSON Lines") ||
+      !gst_locomotion_decode_open_offline (self, false) ||
       !gst_locomotion_decode_check_bvh (self, bvh_path)) {
     /* Closed again, so that a later start opens them afresh. */
     if (p->json.is_open ())
       p->json.close ();
-    if (p->offline.is_open ())
-      p->offline.close ();
+    gst_locomotion_decode_drop_offline (p);
     return false;
   }
   return true;
@@ -638,6 +717,7 @@ static void
 gst_locomotion_decode_stop (GstLocomotionDecode *self)
 {
   GstLocomotionDecodePrivate *p = self->priv;
+  const bool had_frames = p->decoder != nullptr;
   gst_locomotion_decode_drop_held (p);
   p->decoder.reset ();
   p->camera.reset ();
@@ -655,8 +735,12 @@ gst_locomotion_decode_stop (GstLocomotionDecode *self)
   p->warned_latency = false;
   if (p->json.is_open ())
     p->json.close ();
-  if (p->offline.is_open ())
-    p->offline.close ();
+  if (p->offline.is_open () && had_frames)
+    GST_ELEMENT_WARNING (self, RESOURCE, WRITE,
+        ("locomotiondecode stopped before EOS: \"%s\" was not written.", p->offline_file.c_str ()),
+        ("The whole-sequence outputs (offline-json-location, bvh-location) are written at EOS; "
+         "send EOS before stopping the pipeline (gst-launch-1.0 -e)."));
+  gst_locomotion_decode_drop_offline (p);
 }
 
 static GstStateChangeReturn
@@ -955,10 +1039,12 @@ gst_locomotion_decode_release (GstLocomotionDecode *self, const locomotion::Deco
   gst_buffer_add_loco_state_meta (buf, p->states.data (), p->states.size ());
 
   if (p->json.is_open ()) {
-    p->json << locomotion::decoded_json_line (d, GST_CLOCK_TIME_IS_VALID (pts)
-                                                     ? std::optional<std::int64_t> ((gint64)pts)
-                                                     : std::nullopt)
-            << '\n';
+    /* The line and its end in one write, flushed: a process killed between frames leaves whole
+     * lines only. */
+    std::string line = locomotion::decoded_json_line (d,
+        GST_CLOCK_TIME_IS_VALID (pts) ? std::optional<std::int64_t> ((gint64)pts) : std::nullopt);
+    line += '\n';
+    p->json.write (line.data (), (std::streamsize)line.size ());
     p->json.flush ();
     if (!p->json) {
       const int err = errno;
@@ -1013,9 +1099,9 @@ gst_locomotion_decode_bvh_name (const std::string &pattern, int id)
   return pattern.substr (0, dot) + "-" + n + pattern.substr (dot);
 }
 
-/* Whole-sequence outputs at EOS. */
+/* Whole-sequence outputs of what was decoded since the decoder started. */
 static bool
-gst_locomotion_decode_write_offline (GstLocomotionDecode *self)
+gst_locomotion_decode_write_sequence (GstLocomotionDecode *self)
 {
   GstLocomotionDecodePrivate *p = self->priv;
   GST_OBJECT_LOCK (self);
@@ -1028,10 +1114,13 @@ gst_locomotion_decode_write_offline (GstLocomotionDecode *self)
   try {
     frames = p->decoder->whole_sequence (smooth);
   } catch (const std::exception &e) {
-    GST_ELEMENT_ERROR (
-        self, LIBRARY, FAILED, ("Whole-sequence decoding failed."), ("%s", e.what ()));
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Whole-sequence decoding failed: %s", e.what ()),
+        ("The streaming results were written; unset offline-json-location and bvh-location to "
+         "go without the whole-sequence ones, and report this with GST_DEBUG=locomotiondecode:5."));
     return false;
   }
+  if (!gst_locomotion_decode_open_offline (self, true))
+    return false;
   if (p->offline.is_open ()) {
     for (const locomotion::DecodedFrame &d : frames) {
       const size_t k = (size_t)(d.frame - p->first_frame);
@@ -1077,6 +1166,15 @@ gst_locomotion_decode_write_offline (GstLocomotionDecode *self)
   return true;
 }
 
+/* Whole-sequence outputs, before the decoder restarts and at EOS, where the offline file takes its
+ * name. */
+static bool
+gst_locomotion_decode_write_offline (GstLocomotionDecode *self, bool at_eos)
+{
+  const bool ok = gst_locomotion_decode_write_sequence (self);
+  return ok && (!at_eos || gst_locomotion_decode_finish_offline (self));
+}
+
 /* Decides and pushes every held frame (EOS, new caps or segment). */
 static GstFlowReturn
 gst_locomotion_decode_drain (GstLocomotionDecode *self)
@@ -1087,7 +1185,9 @@ gst_locomotion_decode_drain (GstLocomotionDecode *self)
     try {
       ret = gst_locomotion_decode_release_all (self, p->decoder->finish ());
     } catch (const std::exception &e) {
-      GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Decoding failed."), ("%s", e.what ()));
+      GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Decoding failed: %s", e.what ()),
+          ("Check the model, the camera and that motionflow comes before locomotiondecode; if "
+           "they are sound, report this with the pipeline and GST_DEBUG=locomotiondecode:5."));
       ret = GST_FLOW_ERROR;
     }
   }
@@ -1134,7 +1234,9 @@ gst_locomotion_decode_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
     p->decoder->push (p->frame, p->observations, decided);
   } catch (const std::exception &e) {
     gst_buffer_unref (buf);
-    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Decoding failed."), ("%s", e.what ()));
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Decoding failed: %s", e.what ()),
+        ("Check the model, the camera and that motionflow comes before locomotiondecode; if "
+         "they are sound, report this with the pipeline and GST_DEBUG=locomotiondecode:5."));
     return GST_FLOW_ERROR;
   }
   if (gst_debug_category_get_threshold (GST_CAT_DEFAULT) >= GST_LEVEL_TRACE)
@@ -1158,7 +1260,9 @@ gst_locomotion_decode_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
   try {
     return gst_locomotion_decode_release_all (self, decided);
   } catch (const std::exception &e) {
-    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Decoding failed."), ("%s", e.what ()));
+    GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Decoding failed: %s", e.what ()),
+        ("Check the model, the camera and that motionflow comes before locomotiondecode; if "
+         "they are sound, report this with the pipeline and GST_DEBUG=locomotiondecode:5."));
     return GST_FLOW_ERROR;
   }
 }
@@ -1202,7 +1306,7 @@ gst_locomotion_decode_restart (GstLocomotionDecode *self)
 {
   GstLocomotionDecodePrivate *p = self->priv;
   gst_locomotion_decode_drain (self);
-  gst_locomotion_decode_write_offline (self);
+  gst_locomotion_decode_write_offline (self, false);
   p->decoder.reset ();
 }
 
@@ -1229,7 +1333,7 @@ gst_locomotion_decode_sink_event (GstPad *pad, GstObject *parent, GstEvent *even
       break;
     case GST_EVENT_EOS: {
       const bool ok = gst_locomotion_decode_drain (self) != GST_FLOW_ERROR &&
-                      gst_locomotion_decode_write_offline (self);
+                      gst_locomotion_decode_write_offline (self, true);
       if (!ok) {
         gst_event_unref (event);
         return FALSE;

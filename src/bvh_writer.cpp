@@ -1,8 +1,14 @@
 #include "locomotion/bvh_writer.hpp"
 
+#include <fcntl.h>
+#include <unistd.h>
+
 #include <array>
+#include <atomic>
+#include <cerrno>
 #include <cmath>
-#include <fstream>
+#include <cstdio>
+#include <cstring>
 #include <iomanip>
 #include <locale>
 #include <sstream>
@@ -195,14 +201,38 @@ void write_bvh(const std::string &path, const LocomotionModel &model, double hei
                double frame_time_s, const std::vector<BvhTrackFrame> &frames)
 {
   const std::string text = bvh_text(model, height_m, frame_time_s, frames);
-  std::ofstream out(path, std::ios::binary);
-  if (!out)
-    throw std::runtime_error("cannot write BVH file '" + path +
-                             "' (does the folder exist and is it writable?)");
-  out << text;
-  out.close();
-  if (!out)
-    throw std::runtime_error("error while writing BVH file '" + path + "' (disk full?)");
+  // Written under a temporary name in the same folder, then renamed over the final one (atomic
+  // on one file system): a process killed while writing leaves no half-written file under the
+  // final name. The name is unique per process and call, so that writers never share one.
+  static std::atomic<unsigned> serial{0};
+  const std::string tmp =
+      path + ".partial-" + std::to_string(::getpid()) + "-" + std::to_string(serial.fetch_add(1));
+  const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_EXCL | O_CLOEXEC, 0666);
+  if (fd < 0)
+    throw std::runtime_error("cannot write BVH file '" + path + "' (" + std::strerror(errno) +
+                             "; does the folder exist and is it writable?)");
+  const auto fail = [&](const char *what) {
+    const int err = errno;
+    ::unlink(tmp.c_str());
+    throw std::runtime_error("error while writing BVH file '" + path + "': " + what + " (" +
+                             std::strerror(err) + "; disk full?)");
+  };
+  for (size_t done = 0; done < text.size();) {
+    const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
+    if (n < 0 && errno == EINTR)
+      continue;
+    if (n <= 0) {
+      const int err = errno;
+      ::close(fd);
+      errno = err;
+      fail("write");
+    }
+    done += size_t(n);
+  }
+  if (::close(fd) != 0)
+    fail("close");
+  if (std::rename(tmp.c_str(), path.c_str()) != 0)
+    fail("rename");
 }
 
 } // namespace locomotion

@@ -34,7 +34,9 @@ Eigen::Quaterniond bvh_from_world();
 std::string bvh_text(const LocomotionModel &model, double height_m, double frame_time_s,
                      const std::vector<BvhTrackFrame> &frames);
 
-// Writes bvh_text to path; throws std::runtime_error naming the path if it cannot be written.
+// Writes bvh_text to path through a temporary file in the same folder renamed over it, so that
+// path holds either the whole text or what it held before; throws std::runtime_error naming the
+// path if it cannot be written.
 void write_bvh(const std::string &path, const LocomotionModel &model, double height_m,
                double frame_time_s, const std::vector<BvhTrackFrame> &frames);
 

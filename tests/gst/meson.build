@@ -5,6 +5,7 @@ gst_test_utils = static_library('loco-test-utils', 'loco_test_utils.cpp',
 
 gst_tests = [
   'bgsub',
+  'crash_outputs',
   'decode_pipeline',
   'errors',
   'humantrack',
