@@ -1,7 +1,7 @@
 #!/bin/sh
-# The experiment that chose locomotiondecode's defaults (sigma, stand-template, speed-window): the
-# whole chain on the tuning scenes (bench/tuning/*.json, never the benchmark or test scenes) and
-# on the real development half of vtest.avi (frames 0-399, scored against
+# The experiment that chose locomotiondecode's defaults (sigma, stand-template, speed-window,
+# speed-weight): the whole chain on the tuning scenes (bench/tuning/*.json, never the benchmark
+# or test scenes) and on the real development half of vtest.avi (frames 0-399, scored against
 # ../shared/pets09's ground truth; frames 400-794 are never tuned on), once per scene, its flow
 # fed through a tee to one locomotiondecode per configuration. Prints a Markdown row per scene
 # and configuration (locomotion-decode-score; locomotion-real-score for vtest).

@@ -85,6 +85,7 @@ enum {
   PROP_SIGMA,
   PROP_SPEED_PRIOR,
   PROP_SPEED_WINDOW,
+  PROP_SPEED_WEIGHT,
   PROP_STAND_TEMPLATE,
   PROP_JSON_LOCATION,
   PROP_OFFLINE_JSON_LOCATION,
@@ -96,6 +97,7 @@ enum {
 #define DEFAULT_PROP_SIGMA 0.3
 #define DEFAULT_PROP_SPEED_PRIOR TRUE
 #define DEFAULT_PROP_SPEED_WINDOW 0.6
+#define DEFAULT_PROP_SPEED_WEIGHT 0.1
 #define DEFAULT_PROP_STAND_TEMPLATE TRUE
 #define DEFAULT_PROP_SMOOTH_PHASE FALSE
 
@@ -121,6 +123,7 @@ struct GstLocomotionDecodePrivate {
   double sigma = DEFAULT_PROP_SIGMA;
   bool speed_prior = DEFAULT_PROP_SPEED_PRIOR;
   double speed_window = DEFAULT_PROP_SPEED_WINDOW;
+  double speed_weight = DEFAULT_PROP_SPEED_WEIGHT;
   bool stand_template = DEFAULT_PROP_STAND_TEMPLATE;
   bool smooth_phase = DEFAULT_PROP_SMOOTH_PHASE;
 
@@ -280,6 +283,19 @@ gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
           "follows; half of it is capped by latency. 0 (or latency=0): the tracker's speed",
           0.0, 10.0, DEFAULT_PROP_SPEED_WINDOW, ready));
   /**
+   * GstLocomotionDecode:speed-weight:
+   *
+   * How much the speed prior counts against the templates in each frame.
+   */
+  g_object_class_install_property (gobject_class, PROP_SPEED_WEIGHT,
+      g_param_spec_double ("speed-weight", "Speed weight",
+          "Exponent of the speed prior in each frame's likelihood. A speed measured over the "
+          "speed window is nearly the same number in consecutive frames: at 1 it is counted in "
+          "full every frame and outvotes the legs' motion (a slow jog is decided a walk, a slow "
+          "stroll a stand); at the default the legs decide where the speed is ambiguous and the "
+          "speed only where it is not; 0 is speed-prior=false",
+          0.0, 10.0, DEFAULT_PROP_SPEED_WEIGHT, ready));
+  /**
    * GstLocomotionDecode:stand-template:
    *
    * Whether standing is scored by a template of its own.
@@ -424,6 +440,9 @@ gst_locomotion_decode_set_property (
     case PROP_SPEED_WINDOW:
       p->speed_window = g_value_get_double (value);
       break;
+    case PROP_SPEED_WEIGHT:
+      p->speed_weight = g_value_get_double (value);
+      break;
     case PROP_STAND_TEMPLATE:
       p->stand_template = g_value_get_boolean (value);
       break;
@@ -475,6 +494,9 @@ gst_locomotion_decode_get_property (
       break;
     case PROP_SPEED_WINDOW:
       g_value_set_double (value, p->speed_window);
+      break;
+    case PROP_SPEED_WEIGHT:
+      g_value_set_double (value, p->speed_weight);
       break;
     case PROP_STAND_TEMPLATE:
       g_value_set_boolean (value, p->stand_template);
@@ -839,6 +861,7 @@ gst_locomotion_decode_setup (GstLocomotionDecode *self)
     params.sigma = p->sigma;
     params.speed.enabled = p->speed_prior;
     params.speed_window_s = p->speed_window;
+    params.speed.weight = p->speed_weight;
     params.stand = p->stand_template ? locomotion::StandLikelihood::StillTemplate
                                      : locomotion::StandLikelihood::Fixed;
     params.keep_sequence = !p->offline_path.empty () || !p->bvh_path.empty ();

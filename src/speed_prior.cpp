@@ -26,6 +26,9 @@ SpeedPrior::SpeedPrior(const SpeedPriorParams &params) : params_(params)
   if (!(p.walk_sd > 0) || !(p.run_sd > 0) || !(p.tracker_noise_sd > 0))
     throw std::invalid_argument("SpeedPriorParams: walk_sd, run_sd and tracker_noise_sd must be "
                                 "positive (m/s)");
+  if (!(p.weight >= 0) || !std::isfinite(p.weight))
+    throw std::invalid_argument("SpeedPriorParams: weight must be a finite number >= 0, got " +
+                                std::to_string(p.weight));
   if (!(p.walk_mean >= 0) || !(p.run_mean >= 0))
     throw std::invalid_argument("SpeedPriorParams: walk_mean and run_mean must be >= 0 m/s");
   walk_sd_ = std::hypot(p.walk_sd, p.tracker_noise_sd);
@@ -39,13 +42,14 @@ double SpeedPrior::log_p(Mode mode, double speed_m_s) const
                                 std::to_string(speed_m_s));
   if (!params_.enabled)
     return 0;
+  const double w = params_.weight;
   switch (mode) {
   case Mode::Walk:
-    return log_truncated_normal(speed_m_s, params_.walk_mean, walk_sd_);
+    return w * log_truncated_normal(speed_m_s, params_.walk_mean, walk_sd_);
   case Mode::Run:
-    return log_truncated_normal(speed_m_s, params_.run_mean, run_sd_);
+    return w * log_truncated_normal(speed_m_s, params_.run_mean, run_sd_);
   case Mode::Stand:
-    return log_truncated_normal(speed_m_s, 0.0, params_.tracker_noise_sd);
+    return w * log_truncated_normal(speed_m_s, 0.0, params_.tracker_noise_sd);
   }
   throw std::invalid_argument("speed prior: invalid mode " + std::to_string(int(mode)));
 }

@@ -63,9 +63,17 @@ struct DecoderParams {
   // The speed prior, with the spread of a still person's tracked speed widened to 0.3 m/s: a
   // Kalman-filtered speed takes about half a second to fall to zero when someone stops, and a
   // narrower spread held the decoder in walking that long (tuning scenes, see sigma).
+  // Its weight is 0.1: the speed of one window is nearly the same number in the next 15 frames
+  // (0.6 s at 25 fps), and counted in full each frame it outvoted the legs, so that a 1.6 m/s jog
+  // was a walk and a 0.5 m/s stroll a stand. bench/tune-decoder.sh with speed-weight 1, 0.5,
+  // 0.25, 0.1, 0: mode accuracy on speeds_tune 56.1, 82.7, 85.4, 98.9, 98.3 %; tracking_tune
+  // 95.5, 95.9, 96.1, 96.1, 93.3 %; transitions_tune 94.2, 92.9, 98.1, 98.1, 98.1 %;
+  // other_subject_10fps 97.8, 100, 100, 100, 93.3 %; walk_run_tune 100, 98.6, 98.6, 98.6, 98.6 %;
+  // vtest 0-399 walk/stand balanced accuracy 0.952, 0.963, 0.968, 0.956, 0.971.
   SpeedPriorParams speed = [] {
     SpeedPriorParams p;
     p.tracker_noise_sd = 0.3;
+    p.weight = 0.1;
     return p;
   }();
   TemplateParams templates;

@@ -25,15 +25,21 @@ struct SpeedPriorParams {
   double run_sd = 0.7;
   // Spread of the speed a tracker measures on a still person (also the stand half-normal's σ).
   double tracker_noise_sd = 0.15;
+  // The exponent of P(v | mode) in each frame's likelihood (log_p is multiplied by it). A speed
+  // measured over a window of N frames is nearly the same number in N consecutive frames, so at
+  // weight 1 one measurement is counted about N times over against the templates' evidence.
+  double weight = 1.0;
 };
 
 // P(v | mode) for walk, run and stand.
 class SpeedPrior
 {
 public:
-  // Throws std::invalid_argument for non-positive spreads or a negative mean.
+  // Throws std::invalid_argument for non-positive spreads, a negative mean or a negative or
+  // non-finite weight.
   explicit SpeedPrior(const SpeedPriorParams &params = {});
-  // log P(v | mode); 0 when disabled. Throws std::invalid_argument for a negative or NaN speed.
+  // weight × log P(v | mode); 0 when disabled. Throws std::invalid_argument for a negative or NaN
+  // speed.
   double log_p(Mode mode, double speed_m_s) const;
   const SpeedPriorParams &params() const { return params_; }
 

@@ -234,6 +234,7 @@ TEST(Decoder, EndedTrackIsDecidedAtThePushWhereItIsAbsent)
   DecoderParams params;
   params.latency = 5;
   params.speed_window_s = 0; // the tracker's speed, as the reference's rows take it
+  params.speed.weight = 1;   // the speed is the only evidence: five frames of it must decide
   LocomotionDecoder decoder(model, test_camera(), kFps, params);
   // Track 1 (frames 0-9) stands, then walks; track 2 walks throughout.
   auto speed1 = [](int f) { return f < 5 ? 0.0 : 1.4; };
@@ -344,6 +345,7 @@ TEST(Decoder, SmoothWholeSequenceKeepsTracksWithConsistentPhases)
   DecoderParams params;
   params.latency = 4;
   params.keep_sequence = true;
+  params.speed.weight = 1; // the speed profile is the only evidence: short stretches must decide
   LocomotionDecoder decoder(model, test_camera(), kFps, params);
   auto speed1 = [](int f) { return f < 30 ? 1.4 : f < 40 ? 0.0 : 3.5; };
   const int n = 80;
@@ -889,6 +891,50 @@ TEST(Decoder, StandTemplateWeighsTheLegsMotion)
   ll = template_log_likelihood(&m, params);
   for (double v : ll)
     EXPECT_EQ(v, 0.0);
+}
+
+// At the default speed weight the legs decide where the speed is ambiguous: a 1.6 m/s jog whose
+// legs fit the running templates best is a run, a 0.5 m/s stroll with moving legs a walk. Counted
+// in full every frame (weight 1), the speed prior outvotes the same legs.
+TEST(Decoder, SpeedWeightLetsTheLegsDecideAmbiguousSpeeds)
+{
+  const SpeedPrior full_prior = [] {
+    SpeedPriorParams p = DecoderParams{}.speed;
+    p.weight = 1;
+    return SpeedPrior(p);
+  }();
+  const DecoderParams params;
+  const SpeedPrior default_prior(params.speed);
+  const auto best = [](const std::array<double, kStates> &ll, Mode mode) {
+    if (mode == Mode::Stand)
+      return ll[kStandState];
+    const int first = mode == Mode::Walk ? 0 : kPhases;
+    return *std::max_element(ll.begin() + first, ll.begin() + first + kPhases);
+  };
+  TemplateMatch m;
+  m.valid_samples = m.samples = 200;
+
+  // A jog: the running templates fit (D 0.35), the walking ones less (D 0.5).
+  m.distance.fill(0.5);
+  std::fill(m.distance.begin() + kPhases, m.distance.end(), 0.35);
+  m.still_distance = 0.95;
+  auto ll = state_log_likelihood(&m, 1.6, default_prior, params);
+  EXPECT_GT(best(ll, Mode::Run), best(ll, Mode::Walk));
+  ll = state_log_likelihood(&m, 1.6, full_prior, params);
+  EXPECT_LT(best(ll, Mode::Run), best(ll, Mode::Walk));
+
+  // A stroll: the walking templates fit (D 0.35), the legs move (D_still 0.7).
+  m.distance.fill(0.6);
+  std::fill(m.distance.begin(), m.distance.begin() + kPhases, 0.35);
+  m.still_distance = 0.7;
+  ll = state_log_likelihood(&m, 0.5, default_prior, params);
+  EXPECT_GT(best(ll, Mode::Walk), best(ll, Mode::Stand));
+  ll = state_log_likelihood(&m, 0.5, full_prior, params);
+  EXPECT_LT(best(ll, Mode::Walk), best(ll, Mode::Stand));
+
+  // Where the speed is not ambiguous it still decides: at 4 m/s the same walking legs run.
+  ll = state_log_likelihood(&m, 4.0, default_prior, params);
+  EXPECT_GT(best(ll, Mode::Run), best(ll, Mode::Walk));
 }
 
 // The reported confidence is the posterior of the decided mode; the state's (mode and phase)

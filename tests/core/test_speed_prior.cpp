@@ -53,6 +53,22 @@ TEST(SpeedPrior, DisabledPriorIsFlat)
       EXPECT_EQ(prior.log_p(m, v), 0.0);
 }
 
+// The weight scales every mode's log density alike: the ranking of the modes at a speed stays,
+// the margin between them shrinks (weight 0: no say at all).
+TEST(SpeedPrior, WeightScalesTheLogDensity)
+{
+  const SpeedPrior full;
+  for (double w : {0.0, 0.25, 2.0}) {
+    SpeedPriorParams params;
+    params.weight = w;
+    const SpeedPrior weighted(params);
+    for (Mode m : {Mode::Walk, Mode::Run, Mode::Stand})
+      for (double v : {0.0, 0.4, 1.3, 2.0, 3.5})
+        EXPECT_NEAR(weighted.log_p(m, v), w * full.log_p(m, v), 1e-12)
+            << mode_name(m) << " at " << v << " m/s, weight " << w;
+  }
+}
+
 TEST(SpeedPrior, RejectsBadInput)
 {
   const SpeedPrior prior;
@@ -61,4 +77,9 @@ TEST(SpeedPrior, RejectsBadInput)
   SpeedPriorParams params;
   params.walk_sd = 0;
   EXPECT_THROW(SpeedPrior{params}, std::invalid_argument);
+  for (double w : {-0.1, std::nan(""), HUGE_VAL}) {
+    SpeedPriorParams weighted;
+    weighted.weight = w;
+    EXPECT_THROW(SpeedPrior{weighted}, std::invalid_argument) << "weight " << w;
+  }
 }

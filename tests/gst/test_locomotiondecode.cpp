@@ -177,17 +177,19 @@ TEST(LocomotionDecode, LostTracksAreNotReported)
 // The decoder's switches read back as set.
 TEST(LocomotionDecode, SpeedWindowAndStandTemplateReadBack)
 {
-  for (const auto &[props, want_window, want_stand] :
-       {std::tuple{"speed-window=0.25 stand-template=false", 0.25, false},
-        std::tuple{"", 0.6, true}}) {
+  for (const auto &[props, want_window, want_stand, want_weight] :
+       {std::tuple{"speed-window=0.25 stand-template=false speed-weight=1", 0.25, false, 1.0},
+        std::tuple{"", 0.6, true, 0.1}}) {
     Harness t(props);
     GstElement *e = gst_harness_find_element(t.h, "locomotiondecode");
     ASSERT_NE(e, nullptr);
-    gdouble window = -1;
+    gdouble window = -1, weight = -1;
     gboolean stand = !want_stand;
-    g_object_get(e, "speed-window", &window, "stand-template", &stand, NULL);
+    g_object_get(e, "speed-window", &window, "stand-template", &stand, "speed-weight", &weight,
+                 NULL);
     EXPECT_DOUBLE_EQ(window, want_window) << props;
     EXPECT_EQ(bool(stand), want_stand) << props;
+    EXPECT_DOUBLE_EQ(weight, want_weight) << props;
     gst_object_unref(e);
   }
 }
