@@ -675,9 +675,10 @@ gst_skeleton_overlay_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *
   } catch (const std::exception &e) {
     GST_ELEMENT_ERROR (self, STREAM, FAILED,
         ("Drawing the locomotion overlay failed: %s", e.what ()),
-        ("Check that locomotiondecode comes before skeletonoverlay and that nothing between them "
-         "rewrites the metas; if so, report this with the pipeline and "
-         "GST_DEBUG=skeletonoverlay:5."));
+        ("%s. Check that locomotiondecode comes before skeletonoverlay and that nothing between "
+         "them rewrites the metas; if so, report this with the pipeline and "
+         "GST_DEBUG=skeletonoverlay:5.",
+            e.what ()));
     return GST_FLOW_ERROR;
   }
   return GST_FLOW_OK;
