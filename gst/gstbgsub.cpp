@@ -15,7 +15,8 @@
  * foreground mask (shadows are not foreground) and its connected regions (blobs) in frame pixels.
  * `humantrack` reads it.
  *
- * The model restarts when the caps change (a new resolution or format) and on a flushing seek.
+ * The model restarts when the frame size changes, between gray and colour formats, and on a
+ * flushing seek; another colour format of the same frames keeps it.
  *
  * When `humantrack` follows, it tells bgsub (by an upstream event) where the people it tracks
  * are, and bgsub does not learn those regions into the background: a person who stops stays
@@ -116,8 +117,10 @@ struct GstBgSubPrivate {
   bool model_dirty = true;
   /* learning-rate, morph-size or min-blob-area changed: apply without a restart. */
   bool tuning_dirty = false;
-  /* The negotiated frame size, so that a scale too small for it is refused when set. */
+  /* The negotiated frame size, so that a scale too small for it is refused when set, and
+   * whether frames are gray (the model sees one channel then, three otherwise). */
   cv::Size frame_size;
+  bool frame_gray = false;
 
   /* Streaming state. */
   std::unique_ptr<locomotion::BackgroundSubtractor> model;
@@ -599,12 +602,16 @@ gst_bg_sub_set_info (GstVideoFilter *filter, GstCaps *incaps, GstVideoInfo *in_i
   (void)outcaps;
   (void)out_info;
   const cv::Size size (GST_VIDEO_INFO_WIDTH (in_info), GST_VIDEO_INFO_HEIGHT (in_info));
+  const bool gray = GST_VIDEO_INFO_FORMAT (in_info) == GST_VIDEO_FORMAT_GRAY8;
   GST_OBJECT_LOCK (self);
   const double scale = p->scale;
   const bool fits = gst_bg_sub_scale_fits (size, scale);
+  /* Another colour format of the same frames keeps the background learned so far. */
+  const bool restart = size != p->frame_size || gray != p->frame_gray;
   if (fits) {
     p->frame_size = size;
-    p->model_dirty = true;
+    p->frame_gray = gray;
+    p->model_dirty = p->model_dirty || restart;
   }
   GST_OBJECT_UNLOCK (self);
   if (!fits) {
@@ -617,8 +624,8 @@ gst_bg_sub_set_info (GstVideoFilter *filter, GstCaps *incaps, GstVideoInfo *in_i
             work.width, work.height, MIN_WORK_SIDE, gst_bg_sub_min_scale (size)));
     return FALSE;
   }
-  GST_DEBUG_OBJECT (self, "new format %s %dx%d: the background model restarts",
-      GST_VIDEO_INFO_NAME (in_info), size.width, size.height);
+  GST_DEBUG_OBJECT (self, "new format %s %dx%d: the background model %s",
+      GST_VIDEO_INFO_NAME (in_info), size.width, size.height, restart ? "restarts" : "goes on");
   return TRUE;
 }
 

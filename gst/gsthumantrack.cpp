@@ -429,11 +429,19 @@ gst_human_track_set_caps (GstBaseTransform *trans, GstCaps *incaps, GstCaps *out
   GstHumanTrackPrivate *p = self->priv;
   (void)outcaps;
 
-  if (!gst_video_info_from_caps (&p->info, incaps)) {
+  GstVideoInfo info;
+  if (!gst_video_info_from_caps (&info, incaps)) {
     GST_ELEMENT_ERROR (self, CORE, NEGOTIATION, ("humantrack cannot read the video caps."),
         ("caps: %" GST_PTR_FORMAT, incaps));
     return FALSE;
   }
+  /* Another format or rate of frames of the same size: the same camera, tracking goes on. */
+  const bool same_size = p->camera &&
+                         GST_VIDEO_INFO_WIDTH (&info) == GST_VIDEO_INFO_WIDTH (&p->info) &&
+                         GST_VIDEO_INFO_HEIGHT (&info) == GST_VIDEO_INFO_HEIGHT (&p->info);
+  p->info = info;
+  if (same_size)
+    return TRUE;
   const cv::Size size (GST_VIDEO_INFO_WIDTH (&p->info), GST_VIDEO_INFO_HEIGHT (&p->info));
   try {
     if (p->calibrated)

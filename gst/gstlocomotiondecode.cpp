@@ -1374,6 +1374,20 @@ gst_locomotion_decode_sink_event (GstPad *pad, GstObject *parent, GstEvent *even
         gst_event_unref (event);
         return FALSE;
       }
+      /* Another format of frames of the same size and rate: decoding goes on, the caps keep
+       * their place between the held frames (those before them leave under the old caps). */
+      if (p->have_info && GST_VIDEO_INFO_WIDTH (&info) == GST_VIDEO_INFO_WIDTH (&p->info) &&
+          GST_VIDEO_INFO_HEIGHT (&info) == GST_VIDEO_INFO_HEIGHT (&p->info) &&
+          GST_VIDEO_INFO_FPS_N (&info) == GST_VIDEO_INFO_FPS_N (&p->info) &&
+          GST_VIDEO_INFO_FPS_D (&info) == GST_VIDEO_INFO_FPS_D (&p->info)) {
+        gst_caps_replace (&p->caps, caps);
+        p->info = info;
+        if (!p->held.empty ()) {
+          p->held.push_back (GST_MINI_OBJECT_CAST (event));
+          return TRUE;
+        }
+        return gst_pad_event_default (pad, parent, event);
+      }
       /* New caps: the held frames leave under the old ones, then decoding restarts. */
       gst_locomotion_decode_restart (self);
       gst_caps_replace (&p->caps, caps);

@@ -8,6 +8,7 @@ gst_tests = [
   'crash_outputs',
   'decode_pipeline',
   'errors',
+  'faults',
   'humantrack',
   'locomotiondecode',
   'metas',
