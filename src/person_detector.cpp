@@ -74,6 +74,7 @@ PersonDetector::PersonDetector(const DetectionParams &p) : params_(p)
         "need 0 < min-height <= max-height (metres)");
   check(p.height_tolerance_m >= 0 && p.height_tolerance_m < p.min_height_m,
         "height tolerance must be >= 0 and below min-height");
+  check(p.height_tolerance_px >= 0, "height tolerance in pixels must not be negative");
   check(p.min_width_m > 0 && p.max_width_m >= p.min_width_m,
         "need 0 < min width <= max width (metres)");
   check(p.min_separation_m > 0, "minimum separation of two people must be positive");
@@ -93,16 +94,21 @@ PersonDetector::PersonDetector(const DetectionParams &p) : params_(p)
         "guided fill ratio must be within (0, 1]");
 }
 
-bool PersonDetector::height_ok(double h) const
+bool PersonDetector::height_ok(const PersonHypothesis &h) const
 {
-  return h >= params_.min_height_m - params_.height_tolerance_m &&
-         h <= params_.max_height_m + params_.height_tolerance_m;
+  // Metres per frame pixel at the person, from its own measured height and box; a mask pixel is
+  // scale_ frame pixels.
+  const double m_per_px = h.box.height > 0 ? h.height_m / h.box.height : 0.0;
+  const double tolerance =
+      std::max(params_.height_tolerance_m, params_.height_tolerance_px * scale_ * m_per_px);
+  return h.height_m >= params_.min_height_m - tolerance &&
+         h.height_m <= params_.max_height_m + tolerance;
 }
 
 bool PersonDetector::plausible(const PersonHypothesis &p, double min_fill) const
 {
-  return height_ok(p.height_m) && p.width_m >= params_.min_width_m &&
-         p.width_m <= params_.max_width_m && foreground_fraction(mask_, scale_, p.box) >= min_fill;
+  return height_ok(p) && p.width_m >= params_.min_width_m && p.width_m <= params_.max_width_m &&
+         foreground_fraction(mask_, scale_, p.box) >= min_fill;
 }
 
 bool PersonDetector::measure(const Camera &camera, const cv::Rect &box, double head_x,
@@ -200,7 +206,7 @@ void PersonDetector::detect(const cv::Mat &mask, double mask_scale, const std::v
   separate(camera);
   PersonHypothesis h;
   for (Fragment &f : fragments_)
-    f.alone_ok = measure(camera, f.box, top_centre_x(f.box), h) && height_ok(h.height_m);
+    f.alone_ok = measure(camera, f.box, top_centre_x(f.box), h) && height_ok(h);
   if (!expected.empty())
     merge_expected(camera, expected);
   merge_pairs(camera);
@@ -277,8 +283,8 @@ void PersonDetector::separate(const Camera &camera)
     }
     auto assess = [&](Run &r) {
       r.box = foreground_box(roi, r.c0, r.c1);
-      r.person = !r.box.empty() && measure(camera, r.box, top_centre_x(r.box), h) &&
-                 height_ok(h.height_m) && h.width_m >= params_.min_part_width_m;
+      r.person = !r.box.empty() && measure(camera, r.box, top_centre_x(r.box), h) && height_ok(h) &&
+                 h.width_m >= params_.min_part_width_m;
     };
     for (Run &r : runs_)
       assess(r);

@@ -22,6 +22,10 @@ struct DetectionParams {
   // Added to both ends of the height gate: partial masks lose feet to shadows or hair to the
   // background.
   double height_tolerance_m = 0.1;
+  // The same in mask pixels, converted to metres at the person; the larger of the two is added.
+  // The mask's clean-up and a blurred video take a pixel or two off the head and the feet: about
+  // 0.2 m of a person 25 px tall, next to nothing of one 150 px tall.
+  double height_tolerance_px = 3.0;
   // Accepted image width of one person, converted to metres at the foot point (a walker's
   // spread legs and swinging arms reach ~0.9 m side on; a running stride more).
   double min_width_m = 0.2;
@@ -113,7 +117,8 @@ private:
                PersonHypothesis &out) const;
   // Frame column of the middle of the foreground at the top of a box.
   double top_centre_x(const cv::Rect &frame_box) const;
-  bool height_ok(double h) const;
+  // The height gate, its tolerance widened by height_tolerance_px at the hypothesis's own scale.
+  bool height_ok(const PersonHypothesis &h) const;
   bool plausible(const PersonHypothesis &p, double min_fill) const;
   // Trims and cuts the fragments at columns of too little foreground (see min_column_fill).
   void separate(const Camera &camera);

@@ -262,6 +262,33 @@ TEST(PersonDetector, ABlobOfTwoExpectedPeopleSideBySideIsSplitBetweenThem)
   EXPECT_EQ(people.size(), 1u);
 }
 
+// The height gate's tolerance is the larger of 0.1 m and 3 mask pixels at the person: a mask
+// 20 px tall that lost a pixel or two at the head and feet (measured 1.36 m) is a person 40 m
+// away, while the same 1.36 m at 8 m (about 90 px tall) is too short.
+TEST(PersonDetector, HeightToleranceHoldsAFewPixelsOfASmallPerson)
+{
+  const Camera cam = tracker_scene::test_camera();
+  for (const double y : {40.0, 8.0}) {
+    Scene scene(cam, 1);
+    scene.person(0.0, y, 1.36);
+    const auto people = detect(scene);
+    const bool far = y > 20;
+    ASSERT_EQ(people.size(), far ? 1u : 0u) << "1.36 m at " << y << " m";
+    if (far)
+      EXPECT_NEAR(people[0].height_m, 1.36, 0.08);
+  }
+  // In mask pixels: at mask scale 2 the same far person is 10 mask pixels, its tolerance 6
+  // frame pixels.
+  Scene coarse(cam, 2);
+  coarse.person(0.0, 40.0, 1.36);
+  EXPECT_EQ(detect(coarse).size(), 1u);
+  DetectionParams strict;
+  strict.height_tolerance_px = 0;
+  Scene far(cam, 1);
+  far.person(0.0, 40.0, 1.36);
+  EXPECT_TRUE(detect(far, strict).empty()) << "0.1 m alone keeps the gate at 1.4 m";
+}
+
 TEST(PersonDetector, PiecesInsideAnExpectedBoxMakeOnePerson)
 {
   // Head, chest and two shins, apart in the mask (clothes of the ground's colour between them):
