@@ -398,6 +398,85 @@ TEST(Faults, EosRightAfterAFlush)
   }
 }
 
+// locomotiondecode alone in a harness, writing its outputs into dir.
+GstHarness *decode_harness(const fs::path &dir, GstBus *bus)
+{
+  const std::string desc = "locomotiondecode latency=5 camera=\"" + env("LOCOMOTION_SOURCE_DIR") +
+                           "/examples/cameras/default.yml\" json-location=\"" +
+                           (dir / "states.jsonl").string() + "\" offline-json-location=\"" +
+                           (dir / "offline.jsonl").string() + "\" bvh-location=\"" +
+                           (dir / "track-%u.bvh").string() + "\"";
+  GstHarness *h = gst_harness_new_parse(desc.c_str());
+  gst_element_set_bus(h->element, bus);
+  gst_harness_set_src_caps_str(h, "video/x-raw,format=GRAY8,width=320,height=240,framerate=25/1");
+  return h;
+}
+
+// Stopped (set to NULL) before EOS: the whole-sequence outputs were never complete, so none is
+// left under its name nor under a temporary one, and a warning says why and what to do.
+TEST(Faults, StoppedBeforeEosLeavesNoOfflineFileAndSaysSo)
+{
+  const fs::path dir = test_dir("stopped-before-eos");
+  GstBus *bus = gst_bus_new();
+  GstHarness *h = decode_harness(dir, bus);
+  for (int i = 0; i < 30; ++i)
+    ASSERT_EQ(gst_harness_push(h, tracked_frame(i)), GST_FLOW_OK);
+  gst_element_set_state(h->element, GST_STATE_NULL);
+  std::string warning;
+  while (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING)) {
+    const std::string w = text_of(m);
+    if (w.find("stopped before EOS") != std::string::npos)
+      warning = w;
+    gst_message_unref(m);
+  }
+  EXPECT_EQ(take_error(bus), "");
+  gst_element_set_bus(h->element, nullptr);
+  gst_object_unref(bus);
+  gst_harness_teardown(h);
+  EXPECT_NE(warning.find("offline.jsonl\" was not written"), std::string::npos) << warning;
+  EXPECT_NE(warning.find("gst-launch-1.0 -e"), std::string::npos) << warning;
+  std::vector<std::string> names;
+  for (const fs::directory_entry &e : fs::directory_iterator(dir))
+    names.push_back(e.path().filename().string());
+  EXPECT_EQ(names, std::vector<std::string>{"states.jsonl"}) << "only the streaming output";
+  EXPECT_EQ(frames_of(dir / "states.jsonl").size(), 25u) << "the frames that left";
+}
+
+// EOS, a seek back, more frames and EOS again: the offline file keeps both passes (as when it
+// was written in place), under its name, and each BVH file is whole.
+TEST(Faults, OfflineFileKeepsEveryPassAcrossASecondEos)
+{
+  const fs::path dir = test_dir("two-passes");
+  GstBus *bus = gst_bus_new();
+  GstHarness *h = decode_harness(dir, bus);
+  for (int i = 0; i < 20; ++i)
+    ASSERT_EQ(gst_harness_push(h, tracked_frame(i)), GST_FLOW_OK);
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+  ASSERT_TRUE(fs::exists(dir / "offline.jsonl")) << "named at the first EOS";
+  EXPECT_EQ(frames_of(dir / "offline.jsonl").size(), 20u);
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_flush_start()));
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_flush_stop(TRUE)));
+  GstSegment seg;
+  gst_segment_init(&seg, GST_FORMAT_TIME);
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_segment(&seg)));
+  for (int i = 0; i < 12; ++i)
+    ASSERT_EQ(gst_harness_push(h, tracked_frame(i)), GST_FLOW_OK);
+  ASSERT_TRUE(gst_harness_push_event(h, gst_event_new_eos()));
+  EXPECT_EQ(take_error(bus), "");
+  gst_element_set_bus(h->element, nullptr);
+  gst_object_unref(bus);
+  gst_harness_teardown(h);
+  const std::vector<long> off = frames_of(dir / "offline.jsonl");
+  ASSERT_EQ(off.size(), 32u);
+  EXPECT_EQ(off[19], 19);
+  EXPECT_EQ(off[20], 0) << "the second pass follows the first";
+  EXPECT_EQ(off[31], 11);
+  for (const fs::directory_entry &e : fs::directory_iterator(dir))
+    EXPECT_EQ(e.path().filename().string().find(".partial-"), std::string::npos)
+        << e.path().filename();
+  ASSERT_TRUE(fs::exists(dir / "track-7.bvh"));
+}
+
 // NULL -> PLAYING -> NULL a hundred times, each time with frames through the whole chain:
 // every cycle passes data, no error, no hang; the JSON Lines file of the last cycle is whole.
 TEST(Faults, NullToPlayingAHundredTimesWithData)
