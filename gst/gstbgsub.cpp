@@ -36,6 +36,7 @@
 #endif
 
 #include "gstbgsub.h"
+#include "gstlococonvert.h"
 #include "gstlocoevents.h"
 #include "gstlocoframe.h"
 #include "gstlocopool.h"
@@ -744,17 +745,8 @@ gst_bg_sub_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame)
     const int fw = GST_VIDEO_FRAME_WIDTH (frame), fh = GST_VIDEO_FRAME_HEIGHT (frame);
     const double sx = (double)fw / p->work_size.width, sy = (double)fh / p->work_size.height;
     p->meta_blobs.clear ();
-    for (const auto &b : p->blobs) {
-      GstLocoBlob mb;
-      mb.x = (gint)std::floor (b.box.x * sx);
-      mb.y = (gint)std::floor (b.box.y * sy);
-      mb.width = (gint)std::ceil (b.box.width * sx);
-      mb.height = (gint)std::ceil (b.box.height * sy);
-      mb.area = (guint)std::lround (b.area * sx * sy);
-      mb.cx = (gfloat)((b.centroid.x + 0.5) * sx - 0.5);
-      mb.cy = (gfloat)((b.centroid.y + 0.5) * sy - 0.5);
-      p->meta_blobs.push_back (mb);
-    }
+    for (const auto &b : p->blobs)
+      p->meta_blobs.push_back (loco_blob_to_meta (b, sx, sy));
     GstLocoMaskMeta *meta = gst_buffer_add_loco_mask_meta (
         frame->buffer, mask_buf, p->work_size.width, p->work_size.height, p->mask_stride, fw, fh);
     gst_loco_mask_meta_set_blobs (meta, p->meta_blobs.data (), p->meta_blobs.size ());

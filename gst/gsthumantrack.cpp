@@ -44,6 +44,7 @@
 #endif
 
 #include "gsthumantrack.h"
+#include "gstlococonvert.h"
 #include "gstlocoevents.h"
 
 #include <gst/locomotion/locomotion.h>
@@ -609,14 +610,8 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
     }
 
     p->blobs.clear ();
-    for (guint i = 0; i < mask_meta->n_blobs; i++) {
-      const GstLocoBlob &b = mask_meta->blobs[i];
-      locomotion::Blob lb;
-      lb.box = cv::Rect (b.x, b.y, b.width, b.height);
-      lb.area = (int)b.area;
-      lb.centroid = cv::Point2d (b.cx, b.cy);
-      p->blobs.push_back (lb);
-    }
+    for (guint i = 0; i < mask_meta->n_blobs; i++)
+      p->blobs.push_back (loco_blob_from_meta (mask_meta->blobs[i]));
     GstMapInfo map;
     if (!gst_buffer_map (mask_meta->mask, &map, GST_MAP_READ))
       throw std::runtime_error ("cannot map the foreground mask");
@@ -645,30 +640,7 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
     std::vector<locomotion::Track> &now = p->confirmed_now;
     now.clear ();
     for (const locomotion::Track &t : p->tracker->tracks ()) {
-      GstLocoTrack m{};
-      m.tracking_id = (guint)t.id;
-      m.status = t.status == locomotion::TrackStatus::Tentative   ? GST_LOCO_TRACK_TENTATIVE
-                 : t.status == locomotion::TrackStatus::Confirmed ? GST_LOCO_TRACK_CONFIRMED
-                                                                  : GST_LOCO_TRACK_LOST;
-      m.first_seen = (GstClockTime)(t.first_seen * GST_SECOND);
-      m.last_seen = (GstClockTime)(t.last_seen * GST_SECOND);
-      m.x = (gfloat)(t.box.x * sx);
-      m.y = (gfloat)(t.box.y * sy);
-      m.w = (gfloat)(t.box.width * sx);
-      m.h = (gfloat)(t.box.height * sy);
-      m.foot_x = (gfloat)(t.foot_px.x * sx);
-      m.foot_y = (gfloat)(t.foot_px.y * sy);
-      m.head_x = (gfloat)(t.head_px.x * sx);
-      m.head_y = (gfloat)(t.head_px.y * sy);
-      m.ground_x = (gfloat)t.ground.x ();
-      m.ground_y = (gfloat)t.ground.y ();
-      m.height = (gfloat)t.height_m;
-      m.vx = (gfloat)t.velocity.x ();
-      m.vy = (gfloat)t.velocity.y ();
-      m.speed = (gfloat)t.speed_mps;
-      m.heading = (gfloat)t.heading;
-      m.confidence = (gfloat)t.confidence;
-      p->meta_tracks.push_back (m);
+      p->meta_tracks.push_back (loco_track_to_meta (t, sx, sy));
       if (t.status != locomotion::TrackStatus::Tentative) {
         now.push_back (t);
         if (!has (p->confirmed, t.id))

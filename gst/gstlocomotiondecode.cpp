@@ -50,6 +50,7 @@
 #endif
 
 #include "gstlocomotiondecode.h"
+#include "gstlococonvert.h"
 #include "gstlocoevents.h"
 
 #include <gst/locomotion/locomotion.h>
@@ -936,10 +937,7 @@ gst_locomotion_decode_observe (GstLocomotionDecode *self, GstBuffer *buf)
     const GstLocoTrack &t = tracks->tracks[i];
     if (t.status == GST_LOCO_TRACK_TENTATIVE)
       continue;
-    if (!std::isfinite (t.ground_x) || !std::isfinite (t.ground_y) || !std::isfinite (t.vx) ||
-        !std::isfinite (t.vy) || !std::isfinite (t.heading) || !std::isfinite (t.speed) ||
-        !(t.height > 0) || !std::isfinite (t.height) || !std::isfinite (t.x) ||
-        !std::isfinite (t.y) || !std::isfinite (t.w) || !std::isfinite (t.h)) {
+    if (!loco_track_is_decodable (t)) {
       if (!p->warned_bad_track)
         GST_ELEMENT_WARNING (self, STREAM, FORMAT, ("locomotiondecode got a malformed track."),
             ("Track %u has a non-finite position, velocity, heading, height or box; it is left "
@@ -951,47 +949,11 @@ gst_locomotion_decode_observe (GstLocomotionDecode *self, GstBuffer *buf)
     if (std::any_of (p->observations.begin (), p->observations.end (),
             [&] (const locomotion::TrackObservation &o) { return o.id == (int)t.tracking_id; }))
       continue; /* a repeated id: the first one counts */
-    locomotion::TrackObservation o;
-    o.id = (int)t.tracking_id;
-    o.bbox = cv::Rect ((int)std::lround (t.x), (int)std::lround (t.y), (int)std::lround (t.w),
-        (int)std::lround (t.h));
-    o.ground = Eigen::Vector2d (t.ground_x, t.ground_y);
-    o.velocity = Eigen::Vector2d (t.vx, t.vy);
-    o.height = t.height;
-    o.speed = t.speed;
-    o.heading = t.heading;
-    o.lost = t.status == GST_LOCO_TRACK_LOST;
-    /* The feet where the person was seen in this frame (the box's bottom centre), not where the
-     * tracker's filter puts them: the templates are aligned on them. */
-    o.foot_px = cv::Point2d (t.x + 0.5 * t.w, t.y + t.h);
+    locomotion::TrackObservation o = loco_track_observation (t);
     const GstLocoFlowField *field = mapped ? gst_loco_flow_meta_find (flow, t.tracking_id) : NULL;
-    /* A field must lie within the data it points into (a meta from elsewhere may not). */
-    const gsize samples = field ? (gsize)field->cols * field->rows : 0;
-    const bool fits = field && samples > 0 && samples <= (1u << 22) && field->step_x > 0 &&
-                      std::isfinite (field->x) && std::isfinite (field->y) &&
-                      field->vectors_offset <= map.size &&
-                      samples * 2 * sizeof (gfloat) <= map.size - field->vectors_offset &&
-                      field->valid_offset <= map.size && samples <= map.size - field->valid_offset;
-    if (fits) {
-      /* Into the core's grid; after videoscale the steps may be fractional: the grid is
-       * approximated by the nearest whole step. */
-      locomotion::FlowField &f = p->flows[p->observations.size ()];
-      f.step = std::max (1, (int)std::lround (field->step_x));
-      f.cols = (int)field->cols;
-      f.rows = (int)field->rows;
-      f.region = cv::Rect ((int)std::lround (field->x), (int)std::lround (field->y),
-          f.cols * f.step, f.rows * f.step);
-      f.vectors.resize ((size_t)f.cols * f.rows);
-      f.valid.resize ((size_t)f.cols * f.rows);
-      for (guint r = 0; r < field->rows; r++)
-        for (guint c = 0; c < field->cols; c++) {
-          gfloat dx, dy;
-          const size_t k = (size_t)r * f.cols + c;
-          f.valid[k] = gst_loco_flow_field_get_vector (flow, field, map.data, c, r, &dx, &dy);
-          f.vectors[k] = cv::Point2f (dx, dy);
-        }
+    locomotion::FlowField &f = p->flows[p->observations.size ()];
+    if (field && loco_flow_field_from_meta (flow, map, (guint)(field - flow->fields), f))
       o.flow = &f;
-    }
     p->observations.push_back (o);
   }
   if (mapped)
@@ -1030,20 +992,7 @@ gst_locomotion_decode_release (GstLocomotionDecode *self, const locomotion::Deco
 
   p->states.clear ();
   for (const locomotion::DecodedTrack &t : d.tracks) {
-    GstLocoState s{};
-    s.tracking_id = (guint)t.track.id;
-    s.mode = (GstLocoMode)t.mode;
-    s.phase = (guint)t.phase;
-    s.state = (guint)t.state;
-    s.phi = (gfloat)t.phi;
-    s.confidence = (gfloat)t.confidence;
-    for (int j = 0; j < locomotion::kJointCount; j++) {
-      for (int k = 0; k < 3; k++)
-        s.joints3d[j][k] = (gfloat)t.joints3d.joints[(size_t)j][k];
-      s.joints2d[j][0] = (gfloat)t.joints2d[(size_t)j].x;
-      s.joints2d[j][1] = (gfloat)t.joints2d[(size_t)j].y;
-    }
-    p->states.push_back (s);
+    p->states.push_back (loco_state_to_meta (t));
 
     auto last = p->last_mode.find (t.track.id);
     if (last == p->last_mode.end () || last->second != t.mode) {

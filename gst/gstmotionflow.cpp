@@ -33,6 +33,7 @@
 #endif
 
 #include "gstmotionflow.h"
+#include "gstlococonvert.h"
 #include "gstlocoframe.h"
 #include "gstlocopool.h"
 
@@ -95,6 +96,7 @@ struct GstMotionFlowPrivate {
   bool warned_fallback = false;
   std::vector<locomotion::FlowField> fields;
   std::vector<GstLocoFlowField> meta_fields;
+  std::vector<guint> ids; /* of the tracks, in the order of fields */
   GstBufferPool *pool = nullptr;
   gsize pool_size = 0;
 };
@@ -451,7 +453,6 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
 
     p->fields.resize (tracks->n_tracks);
     p->meta_fields.clear ();
-    gsize total = 0;
     if (p->have_prev && tracks->n_tracks > 0) {
       GstMapInfo mask_map = GST_MAP_INFO_INIT;
       cv::Mat mask;
@@ -463,9 +464,7 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
       }
       p->boxes.resize (tracks->n_tracks);
       for (guint i = 0; i < tracks->n_tracks; i++) {
-        const GstLocoTrack &t = tracks->tracks[i];
-        p->boxes[i] = cv::Rect ((int)std::floor (t.x), (int)std::floor (t.y), (int)std::ceil (t.w),
-            (int)std::ceil (t.h));
+        p->boxes[i] = loco_track_box (tracks->tracks[i]);
       }
       /* Tracks in parallel (OpenCV's thread pool; one track: this thread). Errors are kept per
        * track and the first one thrown here. */
@@ -494,7 +493,6 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
                   size.height, t.tracking_id));
           p->warned_fallback = true;
         }
-        total += gst_loco_flow_field_data_size (p->fields[i].cols, p->fields[i].rows);
       }
       if (mask_map.memory)
         gst_buffer_unmap (mask_meta->mask, &mask_map);
@@ -505,32 +503,16 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
     gray.copyTo (p->prev);
     p->have_prev = true;
 
+    const gsize total = loco_flow_fields_data_size (p->fields);
     if (total > 0) {
       data = gst_motion_flow_data_buffer (p, total);
       GstMapInfo map;
       if (!gst_buffer_map (data, &map, GST_MAP_WRITE))
         throw std::runtime_error ("could not map a flow buffer");
-      gsize offset = 0;
-      for (guint i = 0; i < tracks->n_tracks; i++) {
-        const locomotion::FlowField &f = p->fields[i];
-        GstLocoFlowField mf;
-        mf.tracking_id = tracks->tracks[i].tracking_id;
-        mf.x = (gfloat)f.region.x;
-        mf.y = (gfloat)f.region.y;
-        mf.step_x = mf.step_y = (gfloat)f.step;
-        mf.cols = (guint)f.cols;
-        mf.rows = (guint)f.rows;
-        mf.vectors_offset = offset;
-        mf.valid_offset = offset + f.vectors.size () * 2 * sizeof (gfloat);
-        static_assert (sizeof (cv::Point2f) == 2 * sizeof (gfloat), "packed float pairs");
-        if (!f.vectors.empty ()) {
-          memcpy (map.data + mf.vectors_offset, f.vectors.data (),
-              f.vectors.size () * sizeof (cv::Point2f));
-          memcpy (map.data + mf.valid_offset, f.valid.data (), f.valid.size ());
-        }
-        offset += gst_loco_flow_field_data_size (mf.cols, mf.rows);
-        p->meta_fields.push_back (mf);
-      }
+      p->ids.resize (tracks->n_tracks);
+      for (guint i = 0; i < tracks->n_tracks; i++)
+        p->ids[i] = tracks->tracks[i].tracking_id;
+      const gsize offset = loco_flow_fields_to_meta (p->fields, p->ids, map.data, p->meta_fields);
       gst_buffer_unmap (data, &map);
       gst_buffer_resize (data, 0, offset);
     }

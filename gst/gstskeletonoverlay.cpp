@@ -38,6 +38,7 @@
 #endif
 
 #include "gstskeletonoverlay.h"
+#include "gstlococonvert.h"
 #include "gstlocoframe.h"
 
 #include <gst/locomotion/locomotion.h>
@@ -464,29 +465,6 @@ gst_skeleton_overlay_canvas (GstVideoFrame *frame)
   }
 }
 
-/* The decoded state of one track into an overlay person; throws on values no decoder writes. */
-static void
-gst_skeleton_overlay_set_state (locomotion::OverlayPerson &op, const GstLocoState &s)
-{
-  if ((guint)s.mode > GST_LOCO_MODE_STAND || s.state > 32 || s.phase > 15)
-    throw std::runtime_error ("the GstLocoStateMeta of track " + std::to_string (s.tracking_id) +
-                              " has mode " + std::to_string ((int)s.mode) + ", state " +
-                              std::to_string (s.state) + ", phase " + std::to_string (s.phase) +
-                              ": expected mode 0-2, state 0-32 and phase 0-15 (fix the element "
-                              "that attached it)");
-  op.has_state = true;
-  op.mode = (locomotion::Mode)s.mode;
-  op.phase = (int)s.phase;
-  op.state = (int)s.state;
-  op.confidence = s.confidence;
-  op.has_pose = true;
-  static_assert ((int)GST_LOCO_N_JOINTS == locomotion::kJointCount, "one joint order");
-  for (int j = 0; j < locomotion::kJointCount; j++) {
-    op.joints2d[j] = cv::Point2f (s.joints2d[j][0], s.joints2d[j][1]);
-    op.joints3d[j] = cv::Point3f (s.joints3d[j][0], s.joints3d[j][1], s.joints3d[j][2]);
-  }
-}
-
 /* The people of this frame: every track the tracker saw in it (with its state when decoded), then
  * states of tracks that the track meta does not list. A lost track's box is only the tracker's
  * prediction, often on empty ground: it is not drawn. */
@@ -506,7 +484,7 @@ gst_skeleton_overlay_collect (
       op.box = cv::Rect2f (t.x, t.y, t.w, t.h);
       const GstLocoState *s = states ? gst_loco_state_meta_find (states, t.tracking_id) : NULL;
       if (s)
-        gst_skeleton_overlay_set_state (op, *s);
+        loco_state_to_overlay (*s, op);
       p->people.push_back (op);
     }
   }
@@ -517,7 +495,7 @@ gst_skeleton_overlay_collect (
         continue;
       locomotion::OverlayPerson op;
       op.id = (int)s.tracking_id;
-      gst_skeleton_overlay_set_state (op, s);
+      loco_state_to_overlay (s, op);
       p->people.push_back (op);
     }
   }

@@ -2,6 +2,7 @@
 plugin_sources = files(
   'gstbgsub.cpp',
   'gsthumantrack.cpp',
+  'gstlococonvert.cpp',
   'gstlocoevents.cpp',
   'gstlocoframe.cpp',
   'gstlocomotiondecode.cpp',
