@@ -1,7 +1,8 @@
 // Faults in a running chain (issue 15): frame size and format changing mid-stream through every
-// element, flushing seeks while locomotiondecode holds frames, EOS right after a flush, and
-// NULL <-> PLAYING a hundred times with data flowing. Each must give correct output or a clear
-// error, never a crash or a hang.
+// element, flushing seeks while locomotiondecode holds frames, EOS right after a flush, stopping
+// before EOS, NULL <-> PLAYING a hundred times with data flowing, every state change of each
+// element, pausing with frames held and a downstream error while they are. Each must give
+// correct output or a clear error, never a crash or a hang.
 #include "../common/test_data.hpp"
 #include <gst/app/gstappsink.h>
 #include <gst/check/gstharness.h>
@@ -512,4 +513,96 @@ TEST(Faults, NullToPlayingAHundredTimesWithData)
   const std::vector<long> frames = frames_of(json);
   for (size_t k = 0; k < frames.size(); ++k)
     EXPECT_EQ(frames[k], long(k)) << "the last cycle's file starts afresh, in order";
+}
+
+// GStreamer's generic state-change check, for each of the five elements alone (no data): every
+// transition up and down, twice, and straight jumps NULL -> PLAYING -> NULL, all succeed.
+TEST(Faults, EveryElementGoesThroughEveryStateChange)
+{
+  for (const char *factory :
+       {"bgsub", "humantrack", "motionflow", "locomotiondecode", "skeletonoverlay"}) {
+    SCOPED_TRACE(factory);
+    GstElement *e = gst_element_factory_make(factory, nullptr);
+    ASSERT_NE(e, nullptr);
+    GstBus *bus = gst_bus_new();
+    gst_element_set_bus(e, bus);
+    const GstState up[] = {GST_STATE_READY, GST_STATE_PAUSED, GST_STATE_PLAYING};
+    const GstState down[] = {GST_STATE_PAUSED, GST_STATE_READY, GST_STATE_NULL};
+    for (int round = 0; round < 2; ++round) {
+      for (GstState s : up)
+        EXPECT_NE(gst_element_set_state(e, s), GST_STATE_CHANGE_FAILURE)
+            << gst_element_state_get_name(s);
+      for (GstState s : down)
+        EXPECT_EQ(gst_element_set_state(e, s), GST_STATE_CHANGE_SUCCESS)
+            << gst_element_state_get_name(s);
+    }
+    EXPECT_NE(gst_element_set_state(e, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+    EXPECT_EQ(gst_element_set_state(e, GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+    EXPECT_EQ(take_error(bus), "");
+    gst_element_set_bus(e, nullptr);
+    gst_object_unref(bus);
+    gst_object_unref(e);
+  }
+}
+
+// Paused for a while with frames held in locomotiondecode, then played on: every frame leaves
+// once, in order, and the stream ends.
+TEST(Faults, PausingWithHeldFramesLosesNone)
+{
+  REQUIRE_MOCAP();
+  const fs::path dir = test_dir("pause");
+  const fs::path json = dir / "states.jsonl";
+  Pipeline p(
+      chain("latency=20 json-location=\"" + json.string() + "\"", "appsink name=sink sync=false"));
+  ASSERT_NE(p.sink, nullptr);
+  gst_element_set_state(p.pipe, GST_STATE_PLAYING);
+  int n = 0;
+  GstClockTime last = GST_CLOCK_TIME_NONE;
+  int out_of_order = 0;
+  while (GstSample *sample = gst_app_sink_pull_sample(GST_APP_SINK(p.sink))) {
+    const GstClockTime pts = GST_BUFFER_PTS(gst_sample_get_buffer(sample));
+    out_of_order += GST_CLOCK_TIME_IS_VALID(last) && pts <= last;
+    last = pts;
+    gst_sample_unref(sample);
+    ++n;
+    if (n % 50 == 0) {
+      ASSERT_NE(gst_element_set_state(p.pipe, GST_STATE_PAUSED), GST_STATE_CHANGE_FAILURE);
+      std::this_thread::sleep_for(std::chrono::milliseconds(200));
+      ASSERT_NE(gst_element_set_state(p.pipe, GST_STATE_PLAYING), GST_STATE_CHANGE_FAILURE);
+    }
+  }
+  EXPECT_EQ(take_error(p.bus), "");
+  EXPECT_TRUE(gst_app_sink_is_eos(GST_APP_SINK(p.sink)));
+  EXPECT_EQ(n, 175);
+  EXPECT_EQ(out_of_order, 0);
+  EXPECT_EQ(frames_of(json).size(), 175u);
+}
+
+// A downstream element fails while locomotiondecode holds frames: the error is the downstream
+// one, it reaches the bus, the stream stops, and the pipeline shuts down without a hang; the
+// JSON Lines file holds the frames that left, whole.
+TEST(Faults, ADownstreamErrorWhileFramesAreHeld)
+{
+  REQUIRE_MOCAP();
+  const fs::path dir = test_dir("downstream-error");
+  const fs::path json = dir / "states.jsonl";
+  Pipeline p(chain("latency=20 json-location=\"" + json.string() + "\"",
+                   "identity error-after=30 ! fakesink name=sink sync=false"));
+  ASSERT_NE(p.sink, nullptr);
+  gst_element_set_state(p.pipe, GST_STATE_PLAYING);
+  GstMessage *m = gst_bus_timed_pop_filtered(p.bus, 60 * GST_SECOND,
+                                             GstMessageType(GST_MESSAGE_ERROR | GST_MESSAGE_EOS));
+  ASSERT_NE(m, nullptr) << "neither an error nor EOS within 60 s";
+  ASSERT_EQ(GST_MESSAGE_TYPE(m), GST_MESSAGE_ERROR);
+  EXPECT_EQ(std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(m))).rfind("identity", 0), 0u)
+      << text_of(m);
+  gst_message_unref(m);
+  const auto t0 = std::chrono::steady_clock::now();
+  EXPECT_EQ(gst_element_set_state(p.pipe, GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);
+  EXPECT_LT(std::chrono::steady_clock::now() - t0, std::chrono::seconds(10));
+  const std::vector<long> frames = frames_of(json);
+  ASSERT_GE(frames.size(), 29u);
+  EXPECT_LE(frames.size(), 31u) << "frames after the error were not written";
+  for (size_t k = 0; k < frames.size(); ++k)
+    EXPECT_EQ(frames[k], long(k));
 }
