@@ -1,8 +1,8 @@
-// Faults in a running chain (issue 15): frame size and format changing mid-stream through every
-// element, flushing seeks while locomotiondecode holds frames, EOS right after a flush, stopping
-// before EOS, NULL <-> PLAYING a hundred times with data flowing, every state change of each
-// element, pausing with frames held and a downstream error while they are. Each must give
-// correct output or a clear error, never a crash or a hang.
+// Faults in a running chain (issue 15): frame size, format and frame rate changing mid-stream
+// through every element, flushing seeks while locomotiondecode holds frames, EOS right after a
+// flush, stopping before EOS, NULL <-> PLAYING a hundred times with data flowing, every state
+// change of each element, pausing with frames held and a downstream error while they are. Each must
+// give correct output or a clear error, never a crash or a hang.
 #include "../common/test_data.hpp"
 #include <gst/app/gstappsink.h>
 #include <gst/check/gstharness.h>
@@ -605,4 +605,45 @@ TEST(Faults, ADownstreamErrorWhileFramesAreHeld)
   EXPECT_LE(frames.size(), 31u) << "frames after the error were not written";
   for (size_t k = 0; k < frames.size(); ++k)
     EXPECT_EQ(frames[k], long(k));
+}
+
+// The frame rate changes mid-stream (videorate, 25 to 10 fps): the decoder restarts at the new
+// rate, every frame out carries its metas, the person is decoded again at 10 fps, and the JSON
+// Lines file numbers the frames in order without repeats.
+TEST(Faults, FrameRateChangeMidStream)
+{
+  REQUIRE_MOCAP();
+  const fs::path dir = test_dir("rate-change");
+  const fs::path json = dir / "states.jsonl";
+  const fs::path s = scene();
+  Pipeline p("filesrc location=\"" + (s / "video.avi").string() +
+             "\" ! decodebin ! videoconvert ! videorate ! capsfilter name=rate "
+             "caps=video/x-raw,framerate=25/1 ! bgsub ! humantrack camera=\"" +
+             (s / "camera.yml").string() + "\" ! motionflow ! locomotiondecode json-location=\"" +
+             json.string() + "\" ! appsink name=sink sync=false");
+  ASSERT_NE(p.sink, nullptr);
+  gst_element_set_state(p.pipe, GST_STATE_PLAYING);
+  int n = 0, without_metas = 0, decoded_slow = 0;
+  while (GstSample *sample = gst_app_sink_pull_sample(GST_APP_SINK(p.sink))) {
+    GstVideoInfo info;
+    ASSERT_TRUE(gst_video_info_from_caps(&info, gst_sample_get_caps(sample)));
+    GstBuffer *buf = gst_sample_get_buffer(sample);
+    const GstLocoStateMeta *states = gst_buffer_get_loco_state_meta(buf);
+    without_metas += !states || !gst_buffer_get_loco_track_meta(buf);
+    decoded_slow += GST_VIDEO_INFO_FPS_N(&info) == 10 && states && states->n_states > 0;
+    gst_sample_unref(sample);
+    if (++n == 60)
+      set_caps(p, "rate", "video/x-raw,framerate=10/1");
+  }
+  EXPECT_EQ(take_error(p.bus), "");
+  EXPECT_TRUE(gst_app_sink_is_eos(GST_APP_SINK(p.sink)));
+  EXPECT_EQ(without_metas, 0);
+  // 60 frames and more at 25 fps, the rest of the 7 s at 10 fps.
+  EXPECT_GT(n, 90);
+  EXPECT_LT(n, 130);
+  EXPECT_GT(decoded_slow, 10) << "decoded again at 10 fps";
+  const std::vector<long> frames = frames_of(json);
+  EXPECT_EQ(frames.size(), size_t(n));
+  for (size_t k = 1; k < frames.size(); ++k)
+    EXPECT_GT(frames[k], frames[k - 1]) << "line " << k;
 }
