@@ -138,36 +138,64 @@ loco_flow_fields_to_meta (const std::vector<locomotion::FlowField> &fields,
   return offset;
 }
 
+/* Every sample of field `index` through the bounds-checked accessor, in pixels of this frame;
+ * false when the field does not lie within its data. */
+static bool
+loco_flow_read_samples (const GstLocoFlowMeta *meta, const GstMapInfo &map, guint index,
+    std::vector<cv::Point2f> &vectors, std::vector<std::uint8_t> &valid)
+{
+  const GstLocoFlowField &field = meta->fields[index];
+  const size_t samples = (size_t)field.cols * field.rows;
+  vectors.resize (samples);
+  valid.resize (samples);
+  for (guint r = 0; r < field.rows; r++)
+    for (guint c = 0; c < field.cols; c++) {
+      const size_t k = (size_t)r * field.cols + c;
+      gboolean measured;
+      if (!gst_loco_flow_meta_get_vector_mapped (
+              meta, &map, index, c, r, &vectors[k].x, &vectors[k].y, &measured))
+        return false;
+      valid[k] = measured ? 1 : 0;
+    }
+  return true;
+}
+
 bool
 loco_flow_field_from_meta (
     const GstLocoFlowMeta *meta, const GstMapInfo &map, guint index, locomotion::FlowField &f)
 {
   if (index >= meta->n_fields)
     return false;
-  const GstLocoFlowField *field = &meta->fields[index];
-  /* A field must lie within the data it points into (a meta from elsewhere may not). */
-  const gsize samples = (gsize)field->cols * field->rows;
-  const bool fits = samples > 0 && samples <= (1u << 22) && field->step_x > 0 &&
-                    std::isfinite (field->x) && std::isfinite (field->y) &&
-                    field->vectors_offset <= map.size &&
-                    samples * 2 * sizeof (gfloat) <= map.size - field->vectors_offset &&
-                    field->valid_offset <= map.size && samples <= map.size - field->valid_offset;
-  if (!fits)
+  const GstLocoFlowField &field = meta->fields[index];
+  const gsize samples = (gsize)field.cols * field.rows;
+  if (samples == 0 || samples > (1u << 22) || !(field.step_x > 0) || !std::isfinite (field.x) ||
+      !std::isfinite (field.y))
     return false;
-  f.step = std::max (1, (int)std::lround (field->step_x));
-  f.cols = (int)field->cols;
-  f.rows = (int)field->rows;
+  f.step = std::max (1, (int)std::lround (field.step_x));
+  f.cols = (int)field.cols;
+  f.rows = (int)field.rows;
   f.region = cv::Rect (
-      (int)std::lround (field->x), (int)std::lround (field->y), f.cols * f.step, f.rows * f.step);
-  f.vectors.resize (samples);
-  f.valid.resize (samples);
-  for (guint r = 0; r < field->rows; r++)
-    for (guint c = 0; c < field->cols; c++) {
-      gfloat dx, dy;
-      const size_t k = (size_t)r * f.cols + c;
-      f.valid[k] = gst_loco_flow_field_get_vector (meta, field, map.data, c, r, &dx, &dy);
-      f.vectors[k] = cv::Point2f (dx, dy);
-    }
+      (int)std::lround (field.x), (int)std::lround (field.y), f.cols * f.step, f.rows * f.step);
+  return loco_flow_read_samples (meta, map, index, f.vectors, f.valid);
+}
+
+bool
+loco_flow_view_from_meta (const GstLocoFlowMeta *meta, const GstMapInfo &map, guint index,
+    std::vector<cv::Point2f> &vectors, std::vector<std::uint8_t> &valid,
+    locomotion::FlowGridView &view)
+{
+  if (index >= meta->n_fields || !loco_flow_read_samples (meta, map, index, vectors, valid))
+    return false;
+  const GstLocoFlowField &field = meta->fields[index];
+  view.track_id = (int)field.tracking_id;
+  view.origin = cv::Point2f (field.x, field.y);
+  view.step = cv::Point2f (field.step_x, field.step_y);
+  view.cols = (int)field.cols;
+  view.rows = (int)field.rows;
+  view.vectors = vectors.data ();
+  view.valid = valid.data ();
+  /* The accessor already gave pixels of this frame. */
+  view.vector_scale = cv::Point2f (1, 1);
   return true;
 }
 

@@ -51,6 +51,13 @@ gsize loco_flow_fields_to_meta (const std::vector<locomotion::FlowField> &fields
 bool loco_flow_field_from_meta (
     const GstLocoFlowMeta *meta, const GstMapInfo &map, guint index, locomotion::FlowField &field);
 
+/* Field `index` of a flow meta as the overlay draws it, its grid as in the meta (fractional steps
+ * kept), over vectors and validity read into the storage given; false when the field does not
+ * lie within its data. */
+bool loco_flow_view_from_meta (const GstLocoFlowMeta *meta, const GstMapInfo &map, guint index,
+    std::vector<cv::Point2f> &vectors, std::vector<std::uint8_t> &valid,
+    locomotion::FlowGridView &view);
+
 /* A decoded track as a state meta entry. */
 GstLocoState loco_state_to_meta (const locomotion::DecodedTrack &track);
 

@@ -111,6 +111,9 @@ struct GstSkeletonOverlayPrivate {
   std::vector<int> ids, states;
   std::string label;
   locomotion::TintScratch tint;
+  /* A flow field's samples as read through the meta's accessor, for drawing. */
+  std::vector<cv::Point2f> flow_vectors;
+  std::vector<std::uint8_t> flow_valid;
   bool warned_no_metas = false;
   bool warned_no_states = false;
 };
@@ -544,28 +547,14 @@ gst_skeleton_overlay_draw_flow (GstSkeletonOverlay *self, locomotion::Canvas &ca
   GstMapInfo map;
   if (!meta->data || !gst_buffer_map (meta->data, &map, GST_MAP_READ))
     return; /* a meta with no fields (the first frame) has no data */
+  GstSkeletonOverlayPrivate *p = self->priv;
   for (guint i = 0; i < meta->n_fields; i++) {
-    const GstLocoFlowField &f = meta->fields[i];
-    const gsize n = (gsize)f.cols * f.rows;
-    /* The vectors are read in place as float pairs: they must be aligned and inside the data. */
-    /* Written as subtractions so that no offset can wrap the sums around. */
-    if ((guintptr)(map.data + f.vectors_offset) % alignof (cv::Point2f) != 0 ||
-        n > map.size / sizeof (cv::Point2f) || f.vectors_offset > map.size ||
-        f.vectors_offset > map.size - n * sizeof (cv::Point2f) || f.valid_offset > map.size ||
-        f.valid_offset > map.size - n) {
-      GST_WARNING_OBJECT (
-          self, "flow field of track %u lies outside its data: not drawn", f.tracking_id);
+    locomotion::FlowGridView view;
+    if (!loco_flow_view_from_meta (meta, map, i, p->flow_vectors, p->flow_valid, view)) {
+      GST_WARNING_OBJECT (self, "flow field of track %u lies outside its data: not drawn",
+          meta->fields[i].tracking_id);
       continue;
     }
-    locomotion::FlowGridView view;
-    view.track_id = (int)f.tracking_id;
-    view.origin = cv::Point2f (f.x, f.y);
-    view.step = cv::Point2f (f.step_x, f.step_y);
-    view.cols = (int)f.cols;
-    view.rows = (int)f.rows;
-    view.vectors = reinterpret_cast<const cv::Point2f *> (map.data + f.vectors_offset);
-    view.valid = map.data + f.valid_offset;
-    view.vector_scale = cv::Point2f (meta->vector_scale_x, meta->vector_scale_y);
     try {
       locomotion::draw_flow (canvas, view, style);
     } catch (...) {

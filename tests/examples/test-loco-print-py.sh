@@ -1,7 +1,8 @@
 #!/bin/sh
 # The Python example examples/loco_print.py on a rendered scene: it reads the metas through
 # GObject introspection (GstLocomotion-1.0) and prints exactly what the C example prints; then the
-# introspected accessors of the joints and the skeleton give a person's pose.
+# introspected accessors of the joints and the skeleton give a person's pose, and the flow's
+# accessor reads every sample of a field and nothing beyond it.
 # Usage: test-loco-print-py.sh LOCO_PRINT.py LOCO_PRINT LOCOMOTION_SCENE SCENE.json OUT_DIR TYPELIB_DIR LIB_DIR
 set -eu
 py=$1 print=$2 scene_tool=$3 scene=$4 out=$5 typelibs=$6 libs=$7
@@ -49,9 +50,27 @@ p = Gst.parse_launch(f'filesrc location="{sys.argv[1]}" ! decodebin ! videoconve
 sink = p.get_by_name("sink")
 p.set_state(Gst.State.PLAYING)
 checked = 0
+flow_fields = flow_valid = flow_moved = 0
 while (sample := sink.emit("pull-sample")) is not None:
     states = L.buffer_get_loco_state_meta(sample.get_buffer())
     tracks = L.buffer_get_loco_track_meta(sample.get_buffer())
+    # The flow through its bounds-checked accessor: every sample of a field reads, none past it.
+    flow = L.buffer_get_loco_flow_meta(sample.get_buffer())
+    for i in range(flow.n_fields if flow and flow_fields < 20 else 0):
+        f = flow.get_field(i)
+        assert tracks.find(f.tracking_id) is not None, f.tracking_id
+        for r in range(f.rows):
+            for c in range(f.cols):
+                ok, dx, dy, valid = flow.get_vector(i, c, r)
+                assert ok and abs(dx) < 20 and abs(dy) < 20, (ok, dx, dy)
+                flow_valid += bool(valid)
+                flow_moved += bool(valid) and dx * dx + dy * dy > 0.25
+        assert flow.get_vector(i, f.cols, 0)[0] is False
+        assert flow.get_vector(i, 0, f.rows)[0] is False
+        flow_fields += 1
+    if flow is not None:
+        assert flow.get_vector(flow.n_fields, 0, 0)[0] is False
+        assert flow.get_field(flow.n_fields) is None
     for i in range(states.n_states if states else 0):
         s = states.get_state(i)
         t = tracks.find(s.tracking_id)
@@ -75,7 +94,11 @@ while True:
     pairs.append((a, b))
 assert len(pairs) == L.Joint.N_JOINTS - 1, len(pairs)
 assert checked > 50, checked
+# Walking people: a fair share of the measured samples (legs, arms) moved half a pixel or more.
+assert flow_fields == 20 and flow_valid > 400 and flow_moved > flow_valid / 2, \
+    (flow_fields, flow_valid, flow_moved)
 print(f"joints through the accessors: {checked} person-frames, hips and head where a person's are; "
-      f"{len(pairs)} bones")
+      f"{len(pairs)} bones; flow: {flow_valid} measured vectors in {flow_fields} fields, "
+      f"{flow_moved} moved")
 PY
 echo "PASS"

@@ -113,8 +113,12 @@ std::vector<ChainFrame> run_tracking_chain(const std::string &video, const std::
       if (fm->data && gst_buffer_map(fm->data, &map, GST_MAP_READ)) {
         for (guint i = 0; i < fm->n_fields; ++i) {
           const GstLocoFlowField &f = fm->fields[i];
-          for (guint k = 0; k < f.cols * f.rows; ++k)
-            o.flow_valid += map.data[f.valid_offset + k] != 0;
+          for (guint r = 0; r < f.rows; ++r)
+            for (guint c = 0; c < f.cols; ++c) {
+              gboolean valid = FALSE;
+              gst_loco_flow_meta_get_vector_mapped(fm, &map, i, c, r, nullptr, nullptr, &valid);
+              o.flow_valid += valid ? 1 : 0;
+            }
         }
         gst_buffer_unmap(fm->data, &map);
       }

@@ -7,6 +7,7 @@
 #include <gst/locomotion/locomotion.h>
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <cstring>
 #include <string>
 
@@ -148,13 +149,14 @@ void expect_metas(GstBuffer *buf, double sx, double sy, GstBuffer *mask = nullpt
   ASSERT_NE(f, nullptr);
   EXPECT_NEAR(f->x, 20 * sx, 1e-4);
   EXPECT_NEAR(f->step_y, 4 * sy, 1e-4);
-  ASSERT_TRUE(gst_buffer_map(fm->data, &map, GST_MAP_READ));
   float dx, dy;
-  EXPECT_TRUE(gst_loco_flow_field_get_vector(fm, f, map.data, 1, 0, &dx, &dy));
+  gboolean valid = FALSE;
+  EXPECT_TRUE(gst_loco_flow_meta_get_vector(fm, 0, 1, 0, &dx, &dy, &valid));
+  EXPECT_TRUE(valid);
   EXPECT_NEAR(dx, 3 * sx, 1e-4);
   EXPECT_NEAR(dy, -2 * sy, 1e-4);
-  EXPECT_FALSE(gst_loco_flow_field_get_vector(fm, f, map.data, 1, 1, &dx, &dy));
-  gst_buffer_unmap(fm->data, &map);
+  EXPECT_TRUE(gst_loco_flow_meta_get_vector(fm, 0, 1, 1, &dx, &dy, &valid));
+  EXPECT_FALSE(valid) << "sample (1, 1) was not measured";
 
   GstLocoStateMeta *sm = gst_buffer_get_loco_state_meta(buf);
   ASSERT_NE(sm, nullptr);
@@ -263,6 +265,78 @@ TEST(Metas, AreRescaledByVideoscaleDownToo)
   ASSERT_NE(out, nullptr);
   expect_metas(out, 0.5, 0.5);
   gst_buffer_unref(out);
+}
+
+// The flow accessor reads each sample of the 2x2 field of buffer_with_metas, in row-major order
+// ((3, -2), (3, -2), (1, 0), unmeasured), and nothing outside the field or its data.
+TEST(Metas, FlowVectorAccessorChecksEveryIndexAgainstTheData)
+{
+  GstBuffer *buf = buffer_with_metas();
+  GstLocoFlowMeta *fm = gst_buffer_get_loco_flow_meta(buf);
+  ASSERT_NE(fm, nullptr);
+  const float want[4][2] = {{3, -2}, {3, -2}, {1, 0}, {0, 0}};
+  GstMapInfo map;
+  ASSERT_TRUE(gst_buffer_map(fm->data, &map, GST_MAP_READ));
+  for (guint r = 0; r < 2; ++r)
+    for (guint c = 0; c < 2; ++c) {
+      SCOPED_TRACE("sample (" + std::to_string(c) + ", " + std::to_string(r) + ")");
+      float dx = NAN, dy = NAN, mdx = NAN, mdy = NAN;
+      gboolean valid = 2, mvalid = 2;
+      ASSERT_TRUE(gst_loco_flow_meta_get_vector(fm, 0, c, r, &dx, &dy, &valid));
+      ASSERT_TRUE(gst_loco_flow_meta_get_vector_mapped(fm, &map, 0, c, r, &mdx, &mdy, &mvalid));
+      EXPECT_FLOAT_EQ(dx, want[r * 2 + c][0]);
+      EXPECT_FLOAT_EQ(dy, want[r * 2 + c][1]);
+      EXPECT_EQ(valid, r * 2 + c < 3 ? TRUE : FALSE);
+      EXPECT_EQ(mdx, dx);
+      EXPECT_EQ(mdy, dy);
+      EXPECT_EQ(mvalid, valid);
+    }
+  // Out of range: FALSE, the outputs untouched.
+  float dx = 42, dy = 42;
+  gboolean valid = 2;
+  EXPECT_FALSE(gst_loco_flow_meta_get_vector(fm, 0, 2, 0, &dx, &dy, &valid)) << "col = cols";
+  EXPECT_FALSE(gst_loco_flow_meta_get_vector(fm, 0, 0, 2, &dx, &dy, &valid)) << "row = rows";
+  EXPECT_FALSE(gst_loco_flow_meta_get_vector(fm, 1, 0, 0, &dx, &dy, &valid)) << "index = n";
+  EXPECT_FALSE(gst_loco_flow_meta_get_vector(fm, G_MAXUINT, 0, 0, &dx, &dy, &valid));
+  EXPECT_FALSE(gst_loco_flow_meta_get_vector_mapped(fm, &map, 0, 0, G_MAXUINT, &dx, &dy, &valid));
+  EXPECT_EQ(dx, 42);
+  EXPECT_EQ(dy, 42);
+  EXPECT_EQ(valid, 2);
+  // Every output is optional.
+  EXPECT_TRUE(gst_loco_flow_meta_get_vector(fm, 0, 1, 1, nullptr, nullptr, nullptr));
+
+  // A field that says more than its data holds (a meta rewritten by hand, or from elsewhere):
+  // in-range indices still read nothing beyond the data.
+  GstLocoFlowField &f = fm->fields[0];
+  f.rows = 3; // 6 samples over data for 4
+  EXPECT_FALSE(gst_loco_flow_meta_get_vector(fm, 0, 0, 0, &dx, &dy, &valid));
+  f.rows = 2;
+  f.valid_offset = map.size - 3; // validity running one byte past the end
+  EXPECT_FALSE(gst_loco_flow_meta_get_vector_mapped(fm, &map, 0, 0, 0, &dx, &dy, &valid));
+  f.valid_offset = G_MAXSIZE - 1; // an offset that would wrap a sum around
+  EXPECT_FALSE(gst_loco_flow_meta_get_vector(fm, 0, 0, 0, &dx, &dy, &valid));
+  f.valid_offset = 4 * 2 * sizeof(float);
+  f.vectors_offset = map.size - 4 * 2 * sizeof(float) + 1;
+  EXPECT_FALSE(gst_loco_flow_meta_get_vector(fm, 0, 0, 0, &dx, &dy, &valid));
+  f.vectors_offset = 0;
+  f.cols = G_MAXUINT; // cols × rows overflowing
+  f.rows = G_MAXUINT;
+  EXPECT_FALSE(gst_loco_flow_meta_get_vector(fm, 0, 0, 0, &dx, &dy, &valid));
+  EXPECT_EQ(dx, 42);
+  f.cols = f.rows = 2;
+  EXPECT_TRUE(gst_loco_flow_meta_get_vector(fm, 0, 0, 0, &dx, &dy, &valid)) << "restored";
+  gst_buffer_unmap(fm->data, &map);
+
+  // The field itself for bindings, a copy.
+  GstLocoFlowField *copy = gst_loco_flow_meta_get_field(fm, 0);
+  ASSERT_NE(copy, nullptr);
+  EXPECT_NE(copy, &fm->fields[0]);
+  EXPECT_EQ(copy->tracking_id, 7u);
+  EXPECT_EQ(copy->cols, 2u);
+  gst_loco_flow_field_free(copy);
+  EXPECT_EQ(gst_loco_flow_meta_get_field(fm, 1), nullptr);
+  EXPECT_EQ((gst_buffer_get_loco_flow_meta)(buf), fm) << "the function for bindings";
+  gst_buffer_unref(buf);
 }
 
 TEST(Metas, SkeletonNamesAndPairs)

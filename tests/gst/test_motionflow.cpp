@@ -80,12 +80,13 @@ FlowCheck check_flow(GstBuffer *out, cv::Rect inner, cv::Point2f truth)
   EXPECT_NE(f, nullptr);
   if (!f)
     return fc;
-  GstMapInfo map;
-  gst_buffer_map(fm->data, &map, GST_MAP_READ);
+  const guint index = guint(f - fm->fields);
   for (guint r = 0; r < f->rows; ++r)
     for (guint c = 0; c < f->cols; ++c) {
       float dx, dy;
-      if (!gst_loco_flow_field_get_vector(fm, f, map.data, c, r, &dx, &dy))
+      gboolean valid = FALSE;
+      EXPECT_TRUE(gst_loco_flow_meta_get_vector(fm, index, c, r, &dx, &dy, &valid));
+      if (!valid)
         continue;
       const cv::Point p(int(f->x + c * f->step_x), int(f->y + r * f->step_y));
       if (!inner.contains(p))
@@ -93,7 +94,6 @@ FlowCheck check_flow(GstBuffer *out, cv::Rect inner, cv::Point2f truth)
       ++fc.valid;
       fc.max_err = std::max(fc.max_err, double(cv::norm(cv::Point2f(dx, dy) - truth)));
     }
-  gst_buffer_unmap(fm->data, &map);
   return fc;
 }
 
@@ -167,17 +167,17 @@ TEST(MotionFlow, FlowOnlyInsideTrackBoxesAndOnForeground)
   EXPECT_FLOAT_EQ(f->y, 45);
   EXPECT_EQ(f->cols, 25u);
   EXPECT_EQ(f->rows, 25u);
-  GstMapInfo map;
-  gst_buffer_map(fm->data, &map, GST_MAP_READ);
   int valid = 0;
   for (guint r = 0; r < f->rows; ++r)
-    for (guint c = 0; c < f->cols; ++c)
-      if (gst_loco_flow_field_get_vector(fm, f, map.data, c, r, nullptr, nullptr)) {
+    for (guint c = 0; c < f->cols; ++c) {
+      gboolean measured = FALSE;
+      ASSERT_TRUE(gst_loco_flow_meta_get_vector(fm, 0, c, r, nullptr, nullptr, &measured));
+      if (measured) {
         ++valid;
         const cv::Point p(int(f->x + c * f->step_x), int(f->y + r * f->step_y));
         EXPECT_TRUE(cv::Rect(52, 50, 40, 40).contains(p)) << "measured off the foreground";
       }
-  gst_buffer_unmap(fm->data, &map);
+    }
   EXPECT_GT(valid, 200);
   gst_buffer_unref(b);
   gst_harness_teardown(h);
@@ -286,16 +286,14 @@ TEST(MotionFlow, DisOnAFrameTooSmallFallsBackWithOneWarning)
       GstLocoFlowMeta *fm = gst_buffer_get_loco_flow_meta(out);
       ASSERT_NE(fm, nullptr);
       ASSERT_EQ(fm->n_fields, 1u);
-      GstMapInfo map;
-      gst_buffer_map(fm->data, &map, GST_MAP_READ);
       int right = 0;
       for (guint r = 0; r < fm->fields[0].rows; ++r)
         for (guint c = 0; c < fm->fields[0].cols; ++c) {
           float dx, dy;
-          if (gst_loco_flow_field_get_vector(fm, &fm->fields[0], map.data, c, r, &dx, &dy))
+          gboolean valid = FALSE;
+          if (gst_loco_flow_meta_get_vector(fm, 0, c, r, &dx, &dy, &valid) && valid)
             right += std::abs(dx - 1) < 0.25f && std::abs(dy) < 0.25f;
         }
-      gst_buffer_unmap(fm->data, &map);
       EXPECT_GT(right, 10) << "frame " << i;
     }
     gst_buffer_unref(out);
@@ -362,7 +360,9 @@ std::map<std::pair<int, guint>, TrackFlow> flow_on_vtest(const char *method, int
         for (guint r = 0; r < f->rows; ++r)
           for (guint c = 0; c < f->cols; ++c) {
             float dx, dy;
-            if (!gst_loco_flow_field_get_vector(fm, f, map.data, c, r, &dx, &dy))
+            gboolean valid = FALSE;
+            EXPECT_TRUE(gst_loco_flow_meta_get_vector_mapped(fm, &map, i, c, r, &dx, &dy, &valid));
+            if (!valid)
               continue;
             EXPECT_TRUE(std::isfinite(dx) && std::isfinite(dy)) << method << " frame " << n;
             sum += cv::Point2f(dx, dy);

@@ -134,20 +134,155 @@ gst_loco_flow_meta_find (const GstLocoFlowMeta *meta, guint tracking_id)
   return NULL;
 }
 
-gboolean
-gst_loco_flow_field_get_vector (const GstLocoFlowMeta *meta, const GstLocoFlowField *field,
-    const guint8 *data, guint col, guint row, gfloat *dx, gfloat *dy)
+/**
+ * gst_buffer_get_loco_flow_meta:
+ * @buffer: a buffer
+ *
+ * The flow motionflow attached to @buffer (a macro in C, a function for bindings).
+ *
+ * Returns: (transfer none) (nullable): the meta, or %NULL
+ */
+GstLocoFlowMeta *(gst_buffer_get_loco_flow_meta)(GstBuffer *buffer)
 {
+  g_return_val_if_fail (GST_IS_BUFFER (buffer), NULL);
+  return (GstLocoFlowMeta *)gst_buffer_get_meta (buffer, GST_LOCO_FLOW_META_API_TYPE);
+}
+
+G_DEFINE_BOXED_TYPE (
+    GstLocoFlowField, gst_loco_flow_field, gst_loco_flow_field_copy, gst_loco_flow_field_free)
+
+/**
+ * gst_loco_flow_field_copy:
+ * @field: a flow field
+ *
+ * Returns: (transfer full): a copy of @field, to free with gst_loco_flow_field_free()
+ */
+GstLocoFlowField *
+gst_loco_flow_field_copy (const GstLocoFlowField *field)
+{
+  g_return_val_if_fail (field != NULL, NULL);
+  return g_memdup2 (field, sizeof (GstLocoFlowField));
+}
+
+/**
+ * gst_loco_flow_field_free:
+ * @field: (transfer full): a field from gst_loco_flow_field_copy()
+ */
+void
+gst_loco_flow_field_free (GstLocoFlowField *field)
+{
+  g_free (field);
+}
+
+/**
+ * gst_loco_flow_meta_get_field:
+ * @meta: a flow meta
+ * @index: 0 to @n_fields - 1
+ *
+ * The array @fields for bindings, one element at a time: a field's track, grid origin, steps and
+ * size (@cols × @rows), the ranges of gst_loco_flow_meta_get_vector()'s @col and @row.
+ *
+ * Returns: (transfer full) (nullable): a copy of the @index-th field, or %NULL past the end
+ */
+GstLocoFlowField *
+gst_loco_flow_meta_get_field (const GstLocoFlowMeta *meta, guint index)
+{
+  g_return_val_if_fail (meta != NULL, NULL);
+  if (index >= meta->n_fields)
+    return NULL;
+  return gst_loco_flow_field_copy (&meta->fields[index]);
+}
+
+/* Whether the vectors and validity of a field of `size` data bytes lie within them. Written as
+ * subtractions so that no offset can wrap a sum around. */
+static gboolean
+loco_flow_field_fits (const GstLocoFlowField *f, gsize size)
+{
+  const gsize n = (gsize)f->cols * f->rows;
+  if (f->rows != 0 && n / f->rows != f->cols)
+    return FALSE;
+  return n <= size / (2 * sizeof (gfloat)) && f->vectors_offset <= size &&
+         n * 2 * sizeof (gfloat) <= size - f->vectors_offset && f->valid_offset <= size &&
+         n <= size - f->valid_offset;
+}
+
+/**
+ * gst_loco_flow_meta_get_vector_mapped: (skip)
+ * @meta: a flow meta
+ * @map: @meta's @data mapped for reading
+ * @index: which field, 0 to @n_fields - 1
+ * @col: sample column, 0 to the field's @cols - 1
+ * @row: sample row, 0 to the field's @rows - 1
+ * @dx: (out) (optional): motion along x from the previous frame to this one, pixels of this frame
+ * @dy: (out) (optional): motion along y
+ * @valid: (out) (optional): whether the sample was measured (a foreground sample with a reliable
+ *   match); where not, the vector means nothing
+ *
+ * gst_loco_flow_meta_get_vector() on data the caller mapped once, for C code reading many
+ * samples of a frame. The same checks: nothing is read outside @map.
+ *
+ * Returns: %TRUE when the sample was read; %FALSE when @index, @col or @row is out of range or
+ *   the field does not lie within @map (then the outputs are left as they were)
+ */
+gboolean
+gst_loco_flow_meta_get_vector_mapped (const GstLocoFlowMeta *meta, const GstMapInfo *map,
+    guint index, guint col, guint row, gfloat *dx, gfloat *dy, gboolean *valid)
+{
+  const GstLocoFlowField *field;
   gsize i;
   gfloat v[2];
 
-  g_return_val_if_fail (meta != NULL && field != NULL && data != NULL, FALSE);
-  g_return_val_if_fail (col < field->cols && row < field->rows, FALSE);
+  g_return_val_if_fail (meta != NULL && map != NULL, FALSE);
+  if (index >= meta->n_fields)
+    return FALSE;
+  field = &meta->fields[index];
+  if (col >= field->cols || row >= field->rows || !loco_flow_field_fits (field, map->size))
+    return FALSE;
   i = (gsize)row * field->cols + col;
-  memcpy (v, data + field->vectors_offset + i * 2 * sizeof (gfloat), sizeof (v));
+  /* memcpy: the offsets need not keep the floats aligned. */
+  memcpy (v, map->data + field->vectors_offset + i * 2 * sizeof (gfloat), sizeof (v));
   if (dx)
     *dx = v[0] * meta->vector_scale_x;
   if (dy)
     *dy = v[1] * meta->vector_scale_y;
-  return data[field->valid_offset + i] != 0;
+  if (valid)
+    *valid = map->data[field->valid_offset + i] != 0;
+  return TRUE;
+}
+
+/**
+ * gst_loco_flow_meta_get_vector:
+ * @meta: a flow meta
+ * @index: which field, 0 to @n_fields - 1 (a track's: the one whose @tracking_id it is)
+ * @col: sample column, 0 to the field's @cols - 1
+ * @row: sample row, 0 to the field's @rows - 1
+ * @dx: (out) (optional): motion along x from the previous frame to this one, pixels of this frame
+ * @dy: (out) (optional): motion along y
+ * @valid: (out) (optional): whether the sample was measured (a foreground sample with a reliable
+ *   match); where not, the vector means nothing
+ *
+ * The flow at sample (@col, @row) of a field: the sample sits at (@x + @col·@step_x,
+ * @y + @row·@step_y) and moved by (@dx, @dy), in pixels of the frame the meta is on (the meta's
+ * vector scale applied). The indices are checked against the field and the field against the
+ * size of the meta's @data, so a malformed meta reads as missing samples, never outside the
+ * data. Maps @data for each call: C code reading whole fields maps it once and calls
+ * gst_loco_flow_meta_get_vector_mapped().
+ *
+ * Returns: %TRUE when the sample was read; %FALSE when @index, @col or @row is out of range, the
+ *   field does not lie within the data or the data cannot be mapped (then the outputs are left
+ *   as they were)
+ */
+gboolean
+gst_loco_flow_meta_get_vector (const GstLocoFlowMeta *meta, guint index, guint col, guint row,
+    gfloat *dx, gfloat *dy, gboolean *valid)
+{
+  GstMapInfo map;
+  gboolean read;
+
+  g_return_val_if_fail (meta != NULL, FALSE);
+  if (index >= meta->n_fields || !meta->data || !gst_buffer_map (meta->data, &map, GST_MAP_READ))
+    return FALSE;
+  read = gst_loco_flow_meta_get_vector_mapped (meta, &map, index, col, row, dx, dy, valid);
+  gst_buffer_unmap (meta->data, &map);
+  return read;
 }

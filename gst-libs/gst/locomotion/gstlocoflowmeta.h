@@ -34,6 +34,17 @@ typedef struct {
   gsize vectors_offset, valid_offset;
 } GstLocoFlowField;
 
+#define GST_TYPE_LOCO_FLOW_FIELD (gst_loco_flow_field_get_type ())
+
+GST_LOCOMOTION_API
+GType gst_loco_flow_field_get_type (void);
+
+GST_LOCOMOTION_API
+GstLocoFlowField *gst_loco_flow_field_copy (const GstLocoFlowField *field);
+
+GST_LOCOMOTION_API
+void gst_loco_flow_field_free (GstLocoFlowField *field);
+
 /**
  * GstLocoFlowMeta:
  * @meta: parent
@@ -43,8 +54,8 @@ typedef struct {
  * @vector_scale_x: factor from the stored dx to pixels of this frame (changes with scaling)
  * @vector_scale_y: factor from the stored dy to pixels of this frame
  *
- * Optical flow inside each track's region. Read vectors with gst_loco_flow_field_get_vector()
- * (it applies the scale factors).
+ * Optical flow inside each track's region. Read vectors with gst_loco_flow_meta_get_vector()
+ * (it checks every index against the data and applies the scale factors).
  */
 typedef struct {
   GstMeta meta;
@@ -65,6 +76,9 @@ GST_LOCOMOTION_API
 GstLocoFlowMeta *gst_buffer_add_loco_flow_meta (
     GstBuffer *buffer, const GstLocoFlowField *fields, guint n_fields, GstBuffer *data);
 
+GST_LOCOMOTION_API
+GstLocoFlowMeta *gst_buffer_get_loco_flow_meta (GstBuffer *buffer);
+/* In C, the same without a call. */
 #define gst_buffer_get_loco_flow_meta(b)                                                           \
   ((GstLocoFlowMeta *)gst_buffer_get_meta ((b), GST_LOCO_FLOW_META_API_TYPE))
 
@@ -72,11 +86,16 @@ GstLocoFlowMeta *gst_buffer_add_loco_flow_meta (
 GST_LOCOMOTION_API
 const GstLocoFlowField *gst_loco_flow_meta_find (const GstLocoFlowMeta *meta, guint tracking_id);
 
-/* Flow at sample (col, row) of field, in pixels of this frame, read from the mapped data; returns
- * whether the sample is valid. */
 GST_LOCOMOTION_API
-gboolean gst_loco_flow_field_get_vector (const GstLocoFlowMeta *meta, const GstLocoFlowField *field,
-    const guint8 *data, guint col, guint row, gfloat *dx, gfloat *dy);
+GstLocoFlowField *gst_loco_flow_meta_get_field (const GstLocoFlowMeta *meta, guint index);
+
+GST_LOCOMOTION_API
+gboolean gst_loco_flow_meta_get_vector (const GstLocoFlowMeta *meta, guint index, guint col,
+    guint row, gfloat *dx, gfloat *dy, gboolean *valid);
+
+GST_LOCOMOTION_API
+gboolean gst_loco_flow_meta_get_vector_mapped (const GstLocoFlowMeta *meta, const GstMapInfo *map,
+    guint index, guint col, guint row, gfloat *dx, gfloat *dy, gboolean *valid);
 
 /* Bytes that a field of cols × rows samples needs in the data buffer (vectors + validity). */
 GST_LOCOMOTION_API
