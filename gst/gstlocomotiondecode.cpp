@@ -609,8 +609,6 @@ gst_locomotion_decode_finish_offline (GstLocomotionDecode *self)
   return true;
 }
 
-static std::string gst_locomotion_decode_bvh_name (const std::string &pattern, int id);
-
 /* The BVH files are written at EOS; their folder is checked at start, so that a bad path fails
  * before the stream is processed. */
 static bool
@@ -618,7 +616,7 @@ gst_locomotion_decode_check_bvh (GstLocomotionDecode *self, const std::string &p
 {
   if (pattern.empty ())
     return true;
-  const std::string example = gst_locomotion_decode_bvh_name (pattern, 1);
+  const std::string example = locomotion::bvh_track_path (pattern, 1);
   gchar *dir = g_path_get_dirname (example.c_str ());
   const bool is_dir = g_file_test (dir, G_FILE_TEST_IS_DIR);
   const bool writable = is_dir && g_access (dir, W_OK) == 0;
@@ -1056,21 +1054,6 @@ gst_locomotion_decode_release_all (
   return ret;
 }
 
-/* The BVH file name of a track. */
-static std::string
-gst_locomotion_decode_bvh_name (const std::string &pattern, int id)
-{
-  const std::string n = std::to_string (id);
-  const size_t at = pattern.find ("%u");
-  if (at != std::string::npos)
-    return pattern.substr (0, at) + n + pattern.substr (at + 2);
-  const size_t dot = pattern.rfind ('.');
-  const size_t slash = pattern.rfind ('/');
-  if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
-    return pattern + "-" + n;
-  return pattern.substr (0, dot) + "-" + n + pattern.substr (dot);
-}
-
 /* Whole-sequence outputs of what was decoded since the decoder started. */
 static bool
 gst_locomotion_decode_write_sequence (GstLocomotionDecode *self)
@@ -1113,26 +1096,14 @@ gst_locomotion_decode_write_sequence (GstLocomotionDecode *self)
     }
   }
   if (!bvh.empty ()) {
-    std::map<int, std::vector<locomotion::BvhTrackFrame>> motion;
-    std::map<int, std::vector<double>> heights;
-    for (const locomotion::DecodedFrame &d : frames)
-      for (const locomotion::DecodedTrack &t : d.tracks) {
-        motion[t.track.id].push_back ({ t.mode, t.phi, t.track.ground, t.track.heading });
-        heights[t.track.id].push_back (t.track.height);
-      }
-    for (auto &[id, m] : motion) {
-      std::vector<double> &h = heights[id];
-      std::nth_element (h.begin (), h.begin () + h.size () / 2, h.end ());
-      const std::string path = gst_locomotion_decode_bvh_name (bvh, id);
-      try {
-        locomotion::write_bvh (
-            path, *p->model, std::clamp (h[h.size () / 2], 1.0, 2.3), 1.0 / p->fps, m);
-      } catch (const std::exception &e) {
-        GST_ELEMENT_ERROR (self, RESOURCE, WRITE,
-            ("Cannot write the BVH file \"%s\".", path.c_str ()), ("%s", e.what ()));
-        return false;
-      }
-      GST_INFO_OBJECT (self, "wrote %s (%zu frames)", path.c_str (), m.size ());
+    try {
+      for (const locomotion::BvhTrackFile &f :
+          locomotion::write_track_bvhs (bvh, *p->model, p->fps, frames))
+        GST_INFO_OBJECT (self, "wrote %s (%zu frames)", f.path.c_str (), f.frames);
+    } catch (const std::exception &e) {
+      GST_ELEMENT_ERROR (self, RESOURCE, WRITE,
+          ("Cannot write the BVH files \"%s\".", bvh.c_str ()), ("%s", e.what ()));
+      return false;
     }
   }
   return true;

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <array>
 #include <atomic>
 #include <cerrno>
@@ -11,6 +12,7 @@
 #include <cstring>
 #include <iomanip>
 #include <locale>
+#include <map>
 #include <sstream>
 #include <stdexcept>
 #include <vector>
@@ -233,6 +235,43 @@ void write_bvh(const std::string &path, const LocomotionModel &model, double hei
     fail("close");
   if (std::rename(tmp.c_str(), path.c_str()) != 0)
     fail("rename");
+}
+
+std::string bvh_track_path(const std::string &pattern, int id)
+{
+  const std::string n = std::to_string(id);
+  const size_t at = pattern.find("%u");
+  if (at != std::string::npos)
+    return pattern.substr(0, at) + n + pattern.substr(at + 2);
+  const size_t dot = pattern.rfind('.');
+  const size_t slash = pattern.rfind('/');
+  if (dot == std::string::npos || (slash != std::string::npos && dot < slash))
+    return pattern + "-" + n;
+  return pattern.substr(0, dot) + "-" + n + pattern.substr(dot);
+}
+
+std::vector<BvhTrackFile> write_track_bvhs(const std::string &pattern, const LocomotionModel &model,
+                                           double fps, const std::vector<DecodedFrame> &frames)
+{
+  if (!(fps > 0))
+    throw std::invalid_argument("write_track_bvhs: the frame rate must be positive, not " +
+                                std::to_string(fps));
+  std::map<int, std::vector<BvhTrackFrame>> motion;
+  std::map<int, std::vector<double>> heights;
+  for (const DecodedFrame &d : frames)
+    for (const DecodedTrack &t : d.tracks) {
+      motion[t.track.id].push_back({t.mode, t.phi, t.track.ground, t.track.heading});
+      heights[t.track.id].push_back(t.track.height);
+    }
+  std::vector<BvhTrackFile> written;
+  for (const auto &[id, m] : motion) {
+    std::vector<double> &h = heights[id];
+    std::nth_element(h.begin(), h.begin() + h.size() / 2, h.end());
+    const std::string path = bvh_track_path(pattern, id);
+    write_bvh(path, model, std::clamp(h[h.size() / 2], 1.0, 2.3), 1.0 / fps, m);
+    written.push_back({id, path, m.size()});
+  }
+  return written;
 }
 
 } // namespace locomotion

@@ -2,6 +2,7 @@
 // mode, phase, ground path and heading, so it opens in Blender or any animation tool.
 #pragma once
 
+#include "locomotion/decoder.hpp"
 #include "locomotion/model.hpp"
 #include "locomotion/states.hpp"
 
@@ -39,5 +40,25 @@ std::string bvh_text(const LocomotionModel &model, double height_m, double frame
 // path if it cannot be written.
 void write_bvh(const std::string &path, const LocomotionModel &model, double height_m,
                double frame_time_s, const std::vector<BvhTrackFrame> &frames);
+
+// The BVH file of track `id` under a path pattern: "%u" in it is replaced by the id; without one,
+// "-ID" goes before the file name's extension (or at its end when it has none).
+std::string bvh_track_path(const std::string &pattern, int id);
+
+// A BVH file written for one track.
+struct BvhTrackFile {
+  int track_id = 0;
+  std::string path;
+  size_t frames = 0;
+};
+
+// One BVH file per track of a whole-sequence decoding (LocomotionDecoder::whole_sequence), named
+// bvh_track_path(pattern, id): the track's frames in order, 1/fps s apart, the skeleton at the
+// median of the track's measured heights clamped to 1.0-2.3 m (a tracker's height outside is a
+// bad measurement, not a person). Each file is written by write_bvh, so it is whole or absent.
+// Returns the files written, by track id; throws std::runtime_error naming the file that could
+// not be written (those before it stay written), std::invalid_argument for fps <= 0.
+std::vector<BvhTrackFile> write_track_bvhs(const std::string &pattern, const LocomotionModel &model,
+                                           double fps, const std::vector<DecodedFrame> &frames);
 
 } // namespace locomotion

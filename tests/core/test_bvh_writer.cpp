@@ -11,6 +11,8 @@
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
+#include <sstream>
 
 #include <unistd.h>
 
@@ -171,5 +173,113 @@ TEST(BvhWriter, RejectsBadInputClearly)
     bvh_text(model, 1.75, 0.04, {});
   } catch (const std::invalid_argument &e) {
     EXPECT_NE(std::string(e.what()).find("no frames"), std::string::npos) << e.what();
+  }
+}
+
+TEST(BvhWriter, TrackPathsFollowThePattern)
+{
+  EXPECT_EQ(bvh_track_path("out/track-%u.bvh", 7), "out/track-7.bvh");
+  EXPECT_EQ(bvh_track_path("%u", 12), "12");
+  EXPECT_EQ(bvh_track_path("out/walk.bvh", 7), "out/walk-7.bvh") << "-ID before the extension";
+  EXPECT_EQ(bvh_track_path("out/walk.v2.bvh", 3), "out/walk.v2-3.bvh") << "the last dot only";
+  EXPECT_EQ(bvh_track_path("out/walk", 7), "out/walk-7") << "no extension: at the end";
+  EXPECT_EQ(bvh_track_path("out.d/walk", 7), "out.d/walk-7") << "a dot in a folder is no extension";
+}
+
+namespace
+{
+
+// A decoded track at frame i: walking along +X at 1.4 m/s and 25 fps, at a measured height.
+DecodedTrack decoded(int id, int i, double height, Mode mode = Mode::Walk)
+{
+  DecodedTrack t;
+  t.track.id = id;
+  t.track.ground = Eigen::Vector2d(0.056 * i, id);
+  t.track.heading = 0.01 * i;
+  t.track.height = height;
+  t.mode = mode;
+  t.phi = mode == Mode::Stand ? 0.0 : std::fmod(i / 27.5, 1.0);
+  return t;
+}
+
+std::string read_text(const std::string &path)
+{
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
+} // namespace
+
+// Track 3 is decoded in all 30 frames, measured a child's height; track 5 from frame 10 on,
+// standing, its height measured once absurdly. Each gets one file holding exactly bvh_text of its
+// own frames at the median measured height clamped to a person's, and nothing else is left in the
+// folder.
+TEST(BvhWriter, WritesOneFilePerTrackOfTheSequence)
+{
+  REQUIRE_DEFAULT_MODEL();
+  const std::filesystem::path dir =
+      std::filesystem::temp_directory_path() / ("bvh-writer-tracks-" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  std::vector<DecodedFrame> frames;
+  std::vector<BvhTrackFrame> want3, want5;
+  for (int i = 0; i < 30; ++i) {
+    DecodedFrame d;
+    d.frame = 100 + i;
+    d.tracks.push_back(decoded(3, i, i % 2 ? 0.7 : 0.9));
+    want3.push_back({d.tracks.back().mode, d.tracks.back().phi, d.tracks.back().track.ground,
+                     d.tracks.back().track.heading});
+    if (i >= 10) {
+      d.tracks.push_back(decoded(5, i, i == 20 ? 9.0 : 1.6, Mode::Stand));
+      want5.push_back(
+          {Mode::Stand, 0.0, d.tracks.back().track.ground, d.tracks.back().track.heading});
+    }
+    frames.push_back(d);
+  }
+  const std::string pattern = (dir / "person-%u.bvh").string();
+  const std::vector<BvhTrackFile> files = write_track_bvhs(pattern, model, 25.0, frames);
+
+  ASSERT_EQ(files.size(), 2u);
+  EXPECT_EQ(files[0].track_id, 3);
+  EXPECT_EQ(files[0].path, (dir / "person-3.bvh").string());
+  EXPECT_EQ(files[0].frames, 30u);
+  EXPECT_EQ(files[1].track_id, 5);
+  EXPECT_EQ(files[1].path, (dir / "person-5.bvh").string());
+  EXPECT_EQ(files[1].frames, 20u);
+  // Track 3's median 0.9 m is below a person's 1.0 m; track 5's is 1.6 m whatever the outlier.
+  EXPECT_EQ(read_text(files[0].path), bvh_text(model, 1.0, 0.04, want3));
+  EXPECT_EQ(read_text(files[1].path), bvh_text(model, 1.6, 0.04, want5));
+  const BvhClip clip = read_bvh(files[1].path);
+  EXPECT_EQ(clip.frame_count(), 20);
+  EXPECT_NEAR(clip.frame_time, 0.04, 1e-9);
+  int entries = 0;
+  for ([[maybe_unused]] const auto &e : std::filesystem::directory_iterator(dir))
+    ++entries;
+  EXPECT_EQ(entries, 2) << "no temporary file left beside them";
+
+  // Without %u the id goes before the extension.
+  const std::vector<BvhTrackFile> plain =
+      write_track_bvhs((dir / "walk.bvh").string(), model, 25.0, frames);
+  ASSERT_EQ(plain.size(), 2u);
+  EXPECT_EQ(plain[1].path, (dir / "walk-5.bvh").string());
+  EXPECT_TRUE(std::filesystem::exists(plain[1].path));
+  std::filesystem::remove_all(dir);
+
+  EXPECT_TRUE(write_track_bvhs(pattern, model, 25.0, {}).empty()) << "no tracks, no files";
+  EXPECT_THROW(write_track_bvhs(pattern, model, 0.0, frames), std::invalid_argument);
+}
+
+TEST(BvhWriter, TrackFilesThatCannotBeWrittenNameTheFile)
+{
+  REQUIRE_DEFAULT_MODEL();
+  DecodedFrame d;
+  d.tracks.push_back(decoded(4, 0, 1.75));
+  try {
+    write_track_bvhs("/nonexistent-folder-c6/t-%u.bvh", model, 25.0, {d});
+    FAIL() << "no exception for an unwritable folder";
+  } catch (const std::runtime_error &e) {
+    EXPECT_NE(std::string(e.what()).find("/nonexistent-folder-c6/t-4.bvh"), std::string::npos)
+        << e.what();
   }
 }
