@@ -188,7 +188,7 @@ gst_human_track_class_init (GstHumanTrackClass *klass)
   g_object_class_install_property (gobject_class, PROP_MIN_HEIGHT,
       g_param_spec_double ("min-height", "Minimum height",
           "Shortest standing height in metres a blob may show to be taken for a person (a "
-          "tolerance of 0.1 m, or of 3 mask pixels at the person where that is more, as for a "
+          "tolerance of 0.1 m, or of 3 pixels at the person where that is more, as for a "
           "far person, is added for ragged masks); at most max-height (else an error "
           "at start, a warning in PLAYING, where the previous heights stay in use); restarts "
           "tracking",

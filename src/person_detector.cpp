@@ -96,11 +96,12 @@ PersonDetector::PersonDetector(const DetectionParams &p) : params_(p)
 
 bool PersonDetector::height_ok(const PersonHypothesis &h) const
 {
-  // Metres per frame pixel at the person, from its own measured height and box; a mask pixel is
-  // scale_ frame pixels.
+  // Metres per frame pixel at the person, from its own measured height and box. In frame
+  // pixels, not mask pixels: a coarse mask (bgsub scale) would widen the gate by its scale and
+  // let a head and shoulders pass for a person alone.
   const double m_per_px = h.box.height > 0 ? h.height_m / h.box.height : 0.0;
   const double tolerance =
-      std::max(params_.height_tolerance_m, params_.height_tolerance_px * scale_ * m_per_px);
+      std::max(params_.height_tolerance_m, params_.height_tolerance_px * m_per_px);
   return h.height_m >= params_.min_height_m - tolerance &&
          h.height_m <= params_.max_height_m + tolerance;
 }

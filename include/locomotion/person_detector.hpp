@@ -22,7 +22,7 @@ struct DetectionParams {
   // Added to both ends of the height gate: partial masks lose feet to shadows or hair to the
   // background.
   double height_tolerance_m = 0.1;
-  // The same in mask pixels, converted to metres at the person; the larger of the two is added.
+  // The same in frame pixels, converted to metres at the person; the larger of the two is added.
   // The mask's clean-up and a blurred video take a pixel or two off the head and the feet: about
   // 0.2 m of a person 25 px tall, next to nothing of one 150 px tall.
   double height_tolerance_px = 3.0;

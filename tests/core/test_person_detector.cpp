@@ -262,7 +262,7 @@ TEST(PersonDetector, ABlobOfTwoExpectedPeopleSideBySideIsSplitBetweenThem)
   EXPECT_EQ(people.size(), 1u);
 }
 
-// The height gate's tolerance is the larger of 0.1 m and 3 mask pixels at the person: a mask
+// The height gate's tolerance is the larger of 0.1 m and 3 frame pixels at the person: a mask
 // 20 px tall that lost a pixel or two at the head and feet (measured 1.36 m) is a person 40 m
 // away, while the same 1.36 m at 8 m (about 90 px tall) is too short.
 TEST(PersonDetector, HeightToleranceHoldsAFewPixelsOfASmallPerson)
@@ -277,8 +277,7 @@ TEST(PersonDetector, HeightToleranceHoldsAFewPixelsOfASmallPerson)
     if (far)
       EXPECT_NEAR(people[0].height_m, 1.36, 0.08);
   }
-  // In mask pixels: at mask scale 2 the same far person is 10 mask pixels, its tolerance 6
-  // frame pixels.
+  // A mask at half resolution measures the same far person the same way.
   Scene coarse(cam, 2);
   coarse.person(0.0, 40.0, 1.36);
   EXPECT_EQ(detect(coarse).size(), 1u);
