@@ -45,11 +45,11 @@ int usage_error(const std::string &msg)
 std::string confusion_text(const DecodeScores &s)
 {
   std::string text;
-  const char *rows[] = {"W", "R", "S"};
-  for (int t = 0; t < 3; ++t) {
-    const auto &r = s.confusion[size_t(t)];
-    text += std::string(t ? " " : "") + rows[t] + ":" + std::to_string(r[0]) + "/" +
-            std::to_string(r[1]) + "/" + std::to_string(r[2]);
+  for (const ModeInfo &t : kModes) {
+    const auto &r = s.confusion[size_t(t.mode)];
+    text += std::string(int(t.mode) ? " " : "") + t.letter + ":";
+    for (int d = 0; d < kModeCount; ++d)
+      text += (d ? "/" : "") + std::to_string(r[size_t(d)]);
   }
   return text;
 }

@@ -211,7 +211,7 @@ int speed(const LocomotionModel &model)
   // Projecting every template's joints at both frames once: the least any renderer must do.
   const TemplatePlacement first = placement_of(truth[0]);
   std::vector<Eigen::Vector3d> joints;
-  for (int s = 0; s < 2 * kPhases; ++s)
+  for (int s = 0; s < kCycleStates; ++s)
     for (int k = 0; k < 2; ++k) {
       const Pose p = place_pose(model.pose(mode_of(s), (phase_of(s) + 0.5 - k) / kPhases, 1.75),
                                 first.ground, first.heading);

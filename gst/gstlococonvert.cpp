@@ -218,15 +218,25 @@ loco_state_to_meta (const locomotion::DecodedTrack &t)
   return s;
 }
 
+/* The metas' C enum numbers the modes as the core's table. */
+static_assert ((int)GST_LOCO_MODE_WALK == (int)locomotion::Mode::Walk &&
+                   (int)GST_LOCO_MODE_RUN == (int)locomotion::Mode::Run &&
+                   (int)GST_LOCO_MODE_STAND == (int)locomotion::Mode::Stand &&
+                   locomotion::kModeCount == 3,
+    "GstLocoMode (gst-libs/gst/locomotion/gstlocoskeleton.h) must list locomotion::kModes");
+
 void
 loco_state_to_overlay (const GstLocoState &s, locomotion::OverlayPerson &op)
 {
-  if ((guint)s.mode > GST_LOCO_MODE_STAND || s.state > 32 || s.phase > 15)
+  if ((guint)s.mode >= (guint)locomotion::kModeCount || s.state >= (guint)locomotion::kStates ||
+      s.phase >= (guint)locomotion::kPhases)
     throw std::runtime_error ("the GstLocoStateMeta of track " + std::to_string (s.tracking_id) +
                               " has mode " + std::to_string ((int)s.mode) + ", state " +
                               std::to_string (s.state) + ", phase " + std::to_string (s.phase) +
-                              ": expected mode 0-2, state 0-32 and phase 0-15 (fix the element "
-                              "that attached it)");
+                              ": expected mode 0-" + std::to_string (locomotion::kModeCount - 1) +
+                              ", state 0-" + std::to_string (locomotion::kStates - 1) +
+                              " and phase 0-" + std::to_string (locomotion::kPhases - 1) +
+                              " (fix the element that attached it)");
   op.has_state = true;
   op.mode = (locomotion::Mode)s.mode;
   op.phase = (int)s.phase;

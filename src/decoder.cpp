@@ -35,7 +35,7 @@ std::array<double, kStates> template_log_likelihood(const TemplateMatch *match,
     return ll;
   const double s = params.sigma;
   const double log_norm = -std::log(std::sqrt(2.0 * M_PI) * s);
-  for (int q = 0; q < 2 * kPhases; ++q) {
+  for (int q = 0; q < kCycleStates; ++q) {
     const double d = match->distance[size_t(q)];
     ll[size_t(q)] = log_norm - d * d / (2.0 * s * s);
   }
@@ -60,10 +60,11 @@ std::array<double, kStates> state_log_likelihood(const TemplateMatch *match, dou
 void add_speed_log_likelihood(std::array<double, kStates> &ll, double speed,
                               const SpeedPrior &prior)
 {
-  const double walk = prior.log_p(Mode::Walk, speed), run = prior.log_p(Mode::Run, speed);
-  for (int q = 0; q < 2 * kPhases; ++q)
-    ll[size_t(q)] += q < kPhases ? walk : run;
-  ll[kStandState] += prior.log_p(Mode::Stand, speed);
+  double by_mode[kModeCount];
+  for (const ModeInfo &m : kModes)
+    by_mode[int(m.mode)] = prior.log_p(m.mode, speed);
+  for (int q = 0; q < kStates; ++q)
+    ll[size_t(q)] += by_mode[int(mode_of(q))];
 }
 
 namespace
@@ -182,7 +183,8 @@ void LocomotionDecoder::fill(DecodedTrack &d, int state, const Decision &dec, do
 // The phase centre of a state, as its templates are rendered.
 static double phase_centre(int state)
 {
-  return mode_of(state) == Mode::Stand ? 0.0 : (phase_of(state) + 0.5) / kPhases;
+  const ModeInfo &m = mode_info(mode_of(state));
+  return m.cyclic() ? (phase_of(state) + 0.5) / m.phases : 0.0;
 }
 
 void LocomotionDecoder::end_track(int id)

@@ -53,6 +53,10 @@ Hfsm::Hfsm(double walk_cycle_s, double run_cycle_s, double fps, const HfsmParams
     throw std::invalid_argument("HfsmParams.stand_duration_s must last at least one frame (" +
                                 std::to_string(1 / fps) + " s at this frame rate)");
 
+  // The transitions are written for walking's and running's cycles and standing: a new mode
+  // needs its own here (the model's part of adding one).
+  static_assert(kModeCount == 3 && kCycleStates == 2 * kPhases,
+                "Hfsm: give the new mode its transitions");
   dense_.setZero();
   const double cycle_s[2] = {walk_cycle_s, run_cycle_s};
   const double to_other[2] = {params.walk_to_run, params.run_to_walk};

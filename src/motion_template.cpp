@@ -12,7 +12,7 @@ namespace locomotion
 namespace
 {
 
-constexpr int kTemplates = 2 * kPhases;
+constexpr int kTemplates = kCycleStates;
 constexpr double kDegenerateLimbPx = 1e-9;
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
@@ -196,14 +196,14 @@ MotionTemplates::MotionTemplates(const LocomotionModel &model, double fps,
   if (!(params.align_search_px >= 0) || !std::isfinite(params.align_search_px))
     throw std::invalid_argument("MotionTemplates: align_search_px must be 0 or more pixels, got " +
                                 std::to_string(params.align_search_px));
-  for (Mode m : {Mode::Walk, Mode::Run})
-    if (!(model.cycle_duration(m) > 0))
-      throw std::invalid_argument(std::string("MotionTemplates: the model's ") + mode_name(m) +
+  for (const ModeInfo &m : kModes)
+    if (m.cyclic() && !(model.cycle_duration(m.mode) > 0))
+      throw std::invalid_argument(std::string("MotionTemplates: the model's ") + m.name +
                                   " cycle duration is not positive; rebuild the model with " +
-                                  mode_name(m) + " clips");
+                                  m.name + " clips");
   for (int s = 0; s < kTemplates; ++s) {
     const Mode m = mode_of(s);
-    const double phi = (phase_of(s) + 0.5) / kPhases;
+    const double phi = (phase_of(s) + 0.5) / mode_info(m).phases;
     poses_[s][0] = model.pose(m, phi, 1.0);
     poses_[s][1] = model.pose(m, phi - 1.0 / (model.cycle_duration(m) * fps), 1.0);
     limbs_[s].resize(kLimbCount);

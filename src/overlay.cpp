@@ -71,7 +71,7 @@ void overlay_label(const OverlayPerson &p, std::string &out)
     std::snprintf(buf, sizeof buf, "%d stand %.2f", p.id, p.confidence);
   else
     std::snprintf(buf, sizeof buf, "%d %s %c%d %.2f", p.id, mode_name(p.mode),
-                  p.mode == Mode::Walk ? 'W' : 'R', p.phase + 1, p.confidence);
+                  mode_info(p.mode).letter, p.phase + 1, p.confidence);
   out.assign(buf);
 }
 

@@ -35,9 +35,10 @@ void StateTimeline::push_frame(const std::vector<int> &ids, const std::vector<in
     t.seen = false;
   for (size_t k = 0; k < ids.size(); ++k) {
     const int s = states[k];
-    if (s < -1 || s > kStandState)
+    if (s < -1 || s >= kStates)
       throw std::invalid_argument("state timeline: state " + std::to_string(s) + " of track " +
-                                  std::to_string(ids[k]) + " is not in 0-32 (or -1 unknown)");
+                                  std::to_string(ids[k]) + " is not in 0-" +
+                                  std::to_string(kStates - 1) + " (or -1 unknown)");
     auto it = std::find_if(tracks_.begin(), tracks_.end(),
                            [&](const Track &t) { return t.id == ids[k]; });
     if (it == tracks_.end()) {
@@ -101,10 +102,10 @@ void draw_timeline(Canvas &canvas, const StateTimeline &timeline, const OverlayS
   for (int i = 0; i < n; ++i) {
     const float top = float(area.y + i * strip) + margin;
     const float bottom = float(area.y + (i + 1) * strip) - margin;
-    auto y_of = [&](int s) { return bottom - (bottom - top) * float(s) / float(kStandState); };
+    auto y_of = [&](int s) { return bottom - (bottom - top) * float(s) / float(kStates - 1); };
     // Walk 0-15, run 16-31, stand 32: the boundaries as in Fig. 3's axis.
-    for (int s : {0, kPhases, kStandState})
-      canvas.line({left, y_of(s)}, {right, y_of(s)}, grid, 1);
+    for (const ModeInfo &m : kModes)
+      canvas.line({left, y_of(m.first_state)}, {right, y_of(m.first_state)}, grid, 1);
     const Rgb colour = track_colour(timeline.track_id(i));
     char id[16];
     std::snprintf(id, sizeof id, "%d", timeline.track_id(i));

@@ -9,27 +9,35 @@ namespace locomotion
 
 const char *mode_name(Mode m)
 {
-  switch (m) {
-  case Mode::Walk:
-    return "walk";
-  case Mode::Run:
-    return "run";
-  case Mode::Stand:
-    return "stand";
-  }
-  throw std::invalid_argument("mode_name: invalid Mode value " + std::to_string(int(m)));
+  if (int(m) < 0 || int(m) >= kModeCount)
+    throw std::invalid_argument("mode_name: invalid Mode value " + std::to_string(int(m)));
+  return mode_info(m).name;
+}
+
+const char *mode_names_text()
+{
+  static const std::string text = [] {
+    std::string t;
+    for (int i = 0; i < kModeCount; ++i)
+      t += std::string(i == 0               ? ""
+                       : i + 1 < kModeCount ? ", "
+                                            : " or ") +
+           "\"" + kModes[i].name + "\"";
+    return t;
+  }();
+  return text.c_str();
 }
 
 Mode mode_from_name(const char *name)
 {
   if (name == nullptr)
-    throw std::invalid_argument(
-        "mode_from_name: null name; expected \"walk\", \"run\" or \"stand\"");
-  for (Mode m : {Mode::Walk, Mode::Run, Mode::Stand})
-    if (std::strcmp(name, mode_name(m)) == 0)
-      return m;
-  throw std::invalid_argument(std::string("unknown locomotion mode \"") + name +
-                              "\"; expected \"walk\", \"run\" or \"stand\"");
+    throw std::invalid_argument(std::string("mode_from_name: null name; expected ") +
+                                mode_names_text());
+  for (const ModeInfo &m : kModes)
+    if (std::strcmp(name, m.name) == 0)
+      return m.mode;
+  throw std::invalid_argument(std::string("unknown locomotion mode \"") + name + "\"; expected " +
+                              mode_names_text());
 }
 
 } // namespace locomotion

@@ -20,7 +20,9 @@ namespace
 
 // Margins around a panel's plotting area: state labels left, title top, frame ticks bottom.
 constexpr int kLeft = 64, kRight = 20, kTop = 36, kBottom = 46;
-const cv::Scalar kWalkBand(250, 232, 214), kRunBand(212, 232, 252), kStandBand(214, 244, 214);
+// Background of each mode's rows, in kModes order: walk, run, stand.
+const cv::Scalar kModeBands[] = {{250, 232, 214}, {212, 232, 252}, {214, 244, 214}};
+static_assert(std::size(kModeBands) == size_t(kModeCount), "a band colour for every mode");
 const cv::Scalar kInk(40, 40, 40), kGrid(200, 200, 200);
 
 // Frames a panel spans, in 64 bits (frame numbers may be anywhere in int's range).
@@ -42,10 +44,10 @@ double band_height(const TimelinePanel &p)
 
 std::string state_label(int state)
 {
-  if (state == kStandState)
-    return "S";
-  return std::string(mode_of(state) == Mode::Walk ? "W" : "R") +
-         std::to_string(phase_of(state) + 1);
+  const ModeInfo &m = mode_info(mode_of(state));
+  if (!m.cyclic())
+    return std::string(1, m.letter);
+  return m.letter + std::to_string(phase_of(state) + 1);
 }
 
 // A round tick step (1, 2 or 5 times a power of ten) giving about ten ticks over span frames.
@@ -77,8 +79,9 @@ void draw_frame(cv::Mat &img, const TimelinePanel &p)
   for (int s = 0; s < kStates; ++s) {
     const int top = p.plot.y + int(std::lround(p.plot.height - (s + 1) * bh));
     const int bottom = p.plot.y + int(std::lround(p.plot.height - s * bh));
-    cv::Scalar c = s == kStandState ? kStandBand : mode_of(s) == Mode::Walk ? kWalkBand : kRunBand;
-    if (s % 2 == 1 && s != kStandState)
+    const Mode m = mode_of(s);
+    cv::Scalar c = kModeBands[int(m)];
+    if (s % 2 == 1 && mode_info(m).cyclic())
       c = c * 0.94; // alternate rows, so a state can be read off across the plot
     cv::rectangle(img, cv::Point(p.plot.x, top), cv::Point(p.plot.br().x - 1, bottom - 1), c,
                   cv::FILLED);
@@ -87,7 +90,7 @@ void draw_frame(cv::Mat &img, const TimelinePanel &p)
   const int every = bh >= 11 ? 1 : bh >= 6 ? 2 : 4;
   const double scale = std::clamp(bh / 30.0, 0.3, 0.45);
   for (int s = 0; s < kStates; ++s)
-    if (s == kStandState || phase_of(s) % every == 0)
+    if (!mode_info(mode_of(s)).cyclic() || phase_of(s) % every == 0)
       put_text(img, state_label(s), cv::Point(p.plot.x - 34, p.y_of(s)), scale, kInk, false, true);
   // Frame ticks and light grid lines.
   const std::int64_t step = tick_step(frame_span(p));
@@ -100,7 +103,8 @@ void draw_frame(cv::Mat &img, const TimelinePanel &p)
     put_text(img, std::to_string(f), cv::Point(x, p.plot.br().y + 20), 0.42, kInk, true);
   }
   // Mode boundaries.
-  for (int s : {kPhases, 2 * kPhases}) {
+  for (int i = 1; i < kModeCount; ++i) {
+    const int s = kModes[i].first_state;
     const int y = p.plot.y + int(std::lround(p.plot.height - s * bh));
     cv::line(img, cv::Point(p.plot.x, y), cv::Point(p.plot.br().x - 1, y), kInk, 1);
   }

@@ -36,18 +36,28 @@ double degrees(double rad)
   return rad * 180.0 / M_PI;
 }
 
+// The mode an option such as --walk names (--NAME of any mode), or false for another option.
+bool mode_option(const std::string &option, Mode &mode)
+{
+  for (const ModeInfo &m : kModes)
+    if (option == std::string("--") + m.name) {
+      mode = m.mode;
+      return true;
+    }
+  return false;
+}
+
 int build(int argc, char **argv)
 {
   std::vector<ModelSource> sources;
   std::string output, attribution = kCmuAttribution;
   int samples = 64;
-  bool have[3] = {false, false, false};
+  bool have[kModeCount] = {};
   Mode current = Mode::Walk;
   bool in_list = false;
   for (int i = 2; i < argc; ++i) {
     std::string a = argv[i];
-    if (a == "--walk" || a == "--run" || a == "--stand") {
-      current = mode_from_name(a.c_str() + 2);
+    if (mode_option(a, current)) {
       in_list = true;
     } else if (a == "-o" || a == "--samples" || a == "--attribution") {
       if (i + 1 >= argc)
@@ -76,9 +86,9 @@ int build(int argc, char **argv)
   }
   if (output.empty())
     return usage_error("build needs -o model.json");
-  for (Mode m : {Mode::Walk, Mode::Run, Mode::Stand})
-    if (!have[int(m)])
-      return usage_error(std::string("build needs at least one --") + mode_name(m) + " clip");
+  for (const ModeInfo &m : kModes)
+    if (!have[int(m.mode)])
+      return usage_error(std::string("build needs at least one --") + m.name + " clip");
   LocomotionModel model = LocomotionModel::build(sources, attribution, samples);
   model.save(output);
   std::printf("wrote %s: %d walk cycles, %d run cycles, %d standing frames\n", output.c_str(),
@@ -97,14 +107,17 @@ int info(int argc, char **argv)
   for (const auto &s : model.sources())
     std::printf(" %s", s.c_str());
   std::printf("\n");
-  for (Mode m : {Mode::Walk, Mode::Run}) {
+  for (const ModeInfo &mi : kModes) {
+    if (!mi.cyclic())
+      continue;
+    const Mode m = mi.mode;
     std::printf("%s: %d cycles, duration %.3f ± %.3f s, stride %.3f ± %.3f m, speed %.3f ± "
                 "%.3f m/s\n",
                 mode_name(m), model.sample_count(m), model.cycle_duration(m),
                 model.cycle_duration_stat(m).std, model.stride_length(m),
                 model.stride_length_stat(m).std, model.speed(m), model.speed_stat(m).std);
     std::printf("  phase  knee L/R (deg)  hip L/R (deg)\n");
-    for (int ph = 0; ph < kPhases; ++ph) {
+    for (int ph = 0; ph < mi.phases; ++ph) {
       Pose p = model.phase_pose(m, ph, model.height());
       std::printf("  %5d  %6.1f %6.1f  %6.1f %6.1f\n", ph, degrees(knee_flexion(p, true)),
                   degrees(knee_flexion(p, false)), degrees(hip_flexion(p, true)),

@@ -36,7 +36,8 @@ struct DecodeScores {
   int scored = 0;           // matched, scored person-frames
   int unmatched = 0;        // truth person-frames (visible, outside exclusions) with no track
   double mode_accuracy = 0; // over scored frames (0 when none)
-  std::array<std::array<int, 3>, 3> confusion{}; // [true mode][decoded mode], walk, run, stand
+  // [true mode][decoded mode], in Mode order: walk, run, stand.
+  std::array<std::array<int, kModeCount>, kModeCount> confusion{};
   PhaseErrorStats phase;
   // Reliability of the decoded confidence: per bin of 0.1, the scored frames whose confidence
   // fell in it and how many of them had the true mode.

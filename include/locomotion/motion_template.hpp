@@ -95,9 +95,9 @@ struct TemplateParams {
 // A template with no counted sample (e.g. the person is outside the observed field) has D = NaN
 // and counted = 0: no evidence for or against it.
 struct TemplateMatch {
-  std::array<double, 2 * kPhases> distance{}; // D for states 0..31 (walk 0-15, run 16-31)
-  std::array<int, 2 * kPhases> counted{};     // samples that took part in each state's D
-  int samples = 0;                            // grid samples of the observed field in Ω
+  std::array<double, kCycleStates> distance{}; // D for states 0..31 (walk 0-15, run 16-31)
+  std::array<int, kCycleStates> counted{};     // samples that took part in each state's D
+  int samples = 0;                             // grid samples of the observed field in Ω
   // Of those, the ones with valid observed flow. Every state counts them, so whenever
   // valid_samples > 0 every D is finite.
   int valid_samples = 0;
@@ -173,8 +173,8 @@ private:
   double fps_;
   TemplateParams params_;
   // Unit-stature body-frame poses of the 32 states at t (index 0) and t − 1 (index 1).
-  std::array<std::array<Pose, 2>, 2 * kPhases> poses_;
-  std::array<std::vector<ImageLimb>, 2 * kPhases> limbs_;
+  std::array<std::array<Pose, 2>, kCycleStates> poses_;
+  std::array<std::vector<ImageLimb>, kCycleStates> limbs_;
   std::vector<float> depth_;
   std::vector<cv::Point2f> flow_;
   std::vector<std::uint8_t> covered_;

@@ -32,3 +32,38 @@ TEST(States, NamesRoundTripAndBadNamesAreNamed)
   }
   EXPECT_THROW(mode_from_name(nullptr), std::invalid_argument);
 }
+
+// kModes is the one list of the modes: every other count, range and name comes from it.
+TEST(States, TheModesTableNumbersEveryState)
+{
+  static_assert(kModeCount == 3 && kCycleStates == 32);
+  static_assert(mode_info(Mode::Run).first_state == 16 && mode_info(Mode::Stand).phases == 1);
+  int states = 0;
+  for (const ModeInfo &m : kModes) {
+    SCOPED_TRACE(m.name);
+    EXPECT_EQ(&mode_info(m.mode), &m);
+    EXPECT_STREQ(mode_name(m.mode), m.name);
+    EXPECT_EQ(mode_from_name(m.name), m.mode);
+    EXPECT_EQ(m.cyclic(), m.phases == kPhases);
+    for (int p = 0; p < m.phases; ++p) {
+      EXPECT_EQ(state_of(m.mode, p), m.first_state + p);
+      EXPECT_EQ(mode_of(m.first_state + p), m.mode);
+      EXPECT_EQ(phase_of(m.first_state + p), p);
+    }
+    for (const ModeInfo &other : kModes)
+      if (&other != &m) {
+        EXPECT_STRNE(other.name, m.name);
+        EXPECT_NE(other.letter, m.letter);
+      }
+    states += m.phases;
+  }
+  EXPECT_EQ(states, kStates);
+  EXPECT_STREQ(mode_names_text(), "\"walk\", \"run\" or \"stand\"");
+  EXPECT_THROW(mode_name(Mode(kModeCount)), std::invalid_argument);
+  try {
+    mode_from_name("jog");
+  } catch (const std::invalid_argument &e) {
+    EXPECT_NE(std::string(e.what()).find("\"walk\", \"run\" or \"stand\""), std::string::npos)
+        << e.what();
+  }
+}

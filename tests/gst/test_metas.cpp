@@ -6,6 +6,7 @@
 #include <gst/check/gstharness.h>
 #include <gst/locomotion/locomotion.h>
 #include <gtest/gtest.h>
+#include <locomotion/states.hpp>
 
 #include <cmath>
 #include <cstring>
@@ -337,6 +338,14 @@ TEST(Metas, FlowVectorAccessorChecksEveryIndexAgainstTheData)
   EXPECT_EQ(gst_loco_flow_meta_get_field(fm, 1), nullptr);
   EXPECT_EQ((gst_buffer_get_loco_flow_meta)(buf), fm) << "the function for bindings";
   gst_buffer_unref(buf);
+}
+
+// The C API's modes are the core's table: each row of locomotion::kModes by its number and name.
+TEST(Metas, ModesAreTheCoresTable)
+{
+  for (const locomotion::ModeInfo &m : locomotion::kModes)
+    EXPECT_STREQ(gst_loco_mode_get_name(GstLocoMode(m.mode)), m.name);
+  EXPECT_EQ(gst_loco_mode_get_name(GstLocoMode(locomotion::kModeCount)), nullptr);
 }
 
 TEST(Metas, SkeletonNamesAndPairs)
