@@ -1,11 +1,10 @@
 #include "locomotion/camera.hpp"
 
-#include "locomotion/tsai.hpp"
-
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core/eigen.hpp>
 
 #include <cmath>
+#include <cstring>
 #include <fstream>
 #include <limits>
 #include <sstream>
@@ -22,6 +21,8 @@ constexpr double kDegree = M_PI / 180.0;
 // A pixel whose undistorted point re-distorts further than this is outside the region where the
 // distortion model is invertible.
 constexpr double kUndistortTolerancePx = 1e-3;
+// The most values a camera file's matrix may hold (14 distortion coefficients, with room).
+constexpr int kMaxMatrixValues = 16;
 
 bool finite_all(const double *v, std::size_t n)
 {
@@ -76,14 +77,24 @@ cv::Mat read_matrix(const cv::FileNode &node, const std::string &key, const std:
 {
   cv::Mat m;
   if (node.isMap()) {
+    // OpenCV allocates rows x cols before reading the data: a hostile "rows: 100000" would ask for
+    // gigabytes. No camera key holds more than 14 values.
+    const cv::FileNode rows = node["rows"], cols = node["cols"];
+    if (!rows.isInt() || !cols.isInt())
+      throw std::runtime_error(path + ": key \"" + key +
+                               "\" is a map but not an opencv-matrix (integer rows and cols, dt, "
+                               "data)");
+    if ((int(rows) < 0 || int(cols) < 0 || int(rows) > kMaxMatrixValues ||
+         int(cols) > kMaxMatrixValues || int(rows) * int(cols) > kMaxMatrixValues))
+      throw std::runtime_error(path + ": key \"" + key + "\" is a " + std::to_string(int(rows)) +
+                               "x" + std::to_string(int(cols)) +
+                               " matrix; a camera key holds at most " +
+                               std::to_string(kMaxMatrixValues) + " values");
     try {
       node >> m;
     } catch (const cv::Exception &e) {
       throw std::runtime_error(path + ": key \"" + key + "\" is not a readable matrix: " + e.msg);
     }
-    if (m.empty() && node["rows"].empty())
-      throw std::runtime_error(path + ": key \"" + key +
-                               "\" is a map but not an opencv-matrix (rows, cols, dt, data)");
     if (m.empty())
       return cv::Mat(0, 1, CV_64F);
     if (m.channels() != 1)
@@ -141,17 +152,9 @@ double optional_number(const cv::FileStorage &fs, const std::string &key, const 
   return node.empty() || node.isNone() ? fallback : read_number(node, key, path);
 }
 
-Camera load_file_storage(const std::string &path)
+// The full or the simple form from an open FileStorage whose top level is a map.
+Camera read_forms(const cv::FileStorage &fs, const std::string &path)
 {
-  cv::FileStorage fs;
-  try {
-    fs.open(path, cv::FileStorage::READ);
-  } catch (const cv::Exception &e) {
-    throw std::runtime_error(path +
-                             ": not a readable OpenCV FileStorage YAML/JSON camera file: " + e.msg);
-  }
-  if (!fs.isOpened())
-    throw std::runtime_error(path + ": cannot open camera file");
   const bool full = !fs["camera_matrix"].empty();
   const bool simple = !fs["focal_length_px"].empty();
   if (!full && !simple)
@@ -429,26 +432,44 @@ Camera Camera::from_simple(const SimpleCameraSpec &s)
   return Camera({s.image_width, s.image_height}, k, {}, rvec, cv::Vec3d(t.x(), t.y(), t.z()));
 }
 
-Camera Camera::load(const std::string &path)
+Camera Camera::parse_file_storage(const std::string &text, const std::string &path)
 {
-  std::ifstream in(path, std::ios::binary);
-  if (!in)
-    throw std::runtime_error(path + ": cannot open camera file");
-  std::stringstream text;
-  text << in.rdbuf();
-  if (is_tsai_xml(text.str())) {
-    const TsaiCamera tsai = parse_tsai_xml(text.str(), path); // its errors name the file
-    try {
-      return fit_tsai_camera(tsai).camera;
-    } catch (const std::exception &e) {
-      throw std::runtime_error(path + ": cannot convert the Tsai camera: " + e.what());
-    }
+  if (text.find_first_not_of(" \t\r\n") == std::string::npos)
+    throw std::runtime_error(path + ": empty camera file; " + kFormsHelp);
+  // OpenCV 4.6's FileStorage XML reader dereferences NULL on malformed files (e.g. "<?xml v="),
+  // so XML never reaches it: XML camera files are Tsai's, told apart before this.
+  const std::size_t bom = text.compare(0, 3, "\xEF\xBB\xBF") == 0 ? 3 : 0;
+  if (text.compare(bom, 5, "<?xml") == 0 || text.compare(bom, 1, "<") == 0)
+    throw std::runtime_error(path +
+                             ": an XML camera file must be Tsai's (PETS 2009 style: <Camera> with "
+                             "<Geometry>, <Intrinsic> and <Extrinsic>); give an OpenCV camera as "
+                             "YAML or JSON");
+  // OpenCV asserts (cv::Exception) on what it cannot read: a message naming the file instead.
+  const std::string unreadable = path + ": not a readable OpenCV FileStorage YAML/JSON camera file";
+  try {
+    cv::FileStorage fs;
+    // From memory: the format (YAML, JSON or XML) is told from the text, as for a file.
+    fs.open(text, cv::FileStorage::READ | cv::FileStorage::MEMORY);
+    if (!fs.isOpened())
+      throw std::runtime_error(unreadable);
+    if (!fs.root().isMap()) // a list or a scalar at the top, where the keys should be
+      throw std::runtime_error(path + ": the top level must be a map of keys; " + kFormsHelp);
+    return read_forms(fs, path);
+  } catch (const cv::Exception &e) {
+    throw std::runtime_error(unreadable + ": " + e.msg);
   }
-  return load_file_storage(path);
 }
 
 void Camera::save(const std::string &path, const std::string &comment) const
 {
+  auto ends_with = [&](const char *ext) {
+    const std::size_t n = std::strlen(ext);
+    return path.size() >= n && path.compare(path.size() - n, n, ext) == 0;
+  };
+  // FileStorage writes XML for any other extension, which load() does not read.
+  if (!ends_with(".yml") && !ends_with(".yaml") && !ends_with(".json"))
+    throw std::runtime_error(path + ": a camera file is written as YAML or JSON: name it .yml, "
+                                    ".yaml or .json");
   cv::FileStorage fs;
   try {
     fs.open(path, cv::FileStorage::WRITE);
@@ -456,9 +477,8 @@ void Camera::save(const std::string &path, const std::string &comment) const
     throw std::runtime_error(path + ": cannot write camera file: " + e.msg);
   }
   if (!fs.isOpened())
-    throw std::runtime_error(path + ": cannot write camera file (check the folder exists and the "
-                                    "extension is .yml, .yaml, .json or .xml)");
-  const bool json = path.size() >= 5 && path.compare(path.size() - 5, 5, ".json") == 0;
+    throw std::runtime_error(path + ": cannot write camera file (check the folder exists)");
+  const bool json = ends_with(".json");
   if (!comment.empty() && !json) {
     std::istringstream lines(comment);
     for (std::string line; std::getline(lines, line);)

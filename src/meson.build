@@ -5,6 +5,7 @@ core_sources = files(
   'bvh.cpp',
   'bvh_writer.cpp',
   'camera.cpp',
+  'camera_file.cpp',
   'cycles.cpp',
   'decoded_json.cpp',
   'decoder.cpp',

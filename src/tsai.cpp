@@ -3,11 +3,12 @@
 #include <Eigen/Geometry>
 #include <opencv2/calib3d.hpp>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <fstream>
 #include <limits>
 #include <map>
-#include <regex>
 #include <sstream>
 #include <stdexcept>
 
@@ -17,23 +18,79 @@ namespace locomotion
 namespace
 {
 
-// The attributes of the first <name .../> element. Written by hand with std::regex because the
-// core may use no XML library, and cv::FileStorage reads only its own <opencv_storage> schema.
+bool is_space(char c)
+{
+  return std::isspace(static_cast<unsigned char>(c)) != 0;
+}
+
+bool is_name_start(char c)
+{
+  return std::isalpha(static_cast<unsigned char>(c)) || c == '_';
+}
+
+bool is_name_char(char c)
+{
+  return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+}
+
+// The attributes of the first <name .../> element. The core may use no XML library, and
+// cv::FileStorage reads only its own <opencv_storage> schema, so this scans by hand: one pass,
+// no recursion (std::regex recursed once per character and overflowed the stack on a long
+// attribute).
 std::map<std::string, std::string>
 element_attributes(const std::string &text, const std::string &name, const std::string &source)
 {
-  const std::regex element("<\\s*" + name + "\\b([^>]*)>");
-  std::smatch match;
-  if (!std::regex_search(text, match, element))
+  // The element: '<', optional space, the name ending at a non-name character, up to '>'.
+  std::size_t begin = std::string::npos, end = std::string::npos;
+  for (std::size_t lt = text.find('<'); lt != std::string::npos; lt = text.find('<', lt + 1)) {
+    std::size_t p = lt + 1;
+    while (p < text.size() && is_space(text[p]))
+      ++p;
+    if (text.compare(p, name.size(), name) != 0)
+      continue;
+    p += name.size();
+    if (p < text.size() && is_name_char(text[p]))
+      continue; // <GeometryX>, not <Geometry>
+    end = text.find('>', p);
+    if (end != std::string::npos)
+      begin = p;
+    break; // without a '>' after it, no later element has one either
+  }
+  if (begin == std::string::npos)
     throw std::runtime_error(source + ": Tsai camera XML has no <" + name +
                              "> element; expected <Geometry>, <Intrinsic> and <Extrinsic> "
                              "inside <Camera> as in PETS 2009's View_001.xml");
-  const std::string attributes = match[1].str();
-  const std::regex attribute("([A-Za-z_][A-Za-z0-9_]*)\\s*=\\s*\"([^\"]*)\"");
+  // Its attributes: NAME = "VALUE", anything else between them skipped.
   std::map<std::string, std::string> out;
-  for (auto it = std::sregex_iterator(attributes.begin(), attributes.end(), attribute);
-       it != std::sregex_iterator(); ++it)
-    out[(*it)[1].str()] = (*it)[2].str();
+  std::size_t p = begin;
+  while (p < end) {
+    if (!is_name_start(text[p])) {
+      ++p;
+      continue;
+    }
+    const std::size_t key_begin = p;
+    while (p < end && is_name_char(text[p]))
+      ++p;
+    const std::size_t key_end = p;
+    // Not an attribute here: resume after the whole name (one starting inside it would fail the
+    // same way).
+    while (p < end && is_space(text[p]))
+      ++p;
+    if (p >= end || text[p] != '=')
+      continue;
+    ++p;
+    while (p < end && is_space(text[p]))
+      ++p;
+    if (p >= end || text[p] != '"')
+      continue;
+    const std::size_t value_end = text.find('"', p + 1);
+    if (value_end == std::string::npos || value_end >= end) {
+      p = key_end;
+      continue;
+    }
+    out[text.substr(key_begin, key_end - key_begin)] = text.substr(p + 1, value_end - p - 1);
+    p = value_end + 1;
+  }
   return out;
 }
 
@@ -80,12 +137,6 @@ std::optional<double> distorted_radius(double kappa1, double ru)
 
 } // namespace
 
-bool is_tsai_xml(const std::string &text)
-{
-  return text.find("<Camera") != std::string::npos && text.find("<Geometry") != std::string::npos &&
-         text.find("<Intrinsic") != std::string::npos;
-}
-
 TsaiCamera parse_tsai_xml(const std::string &text, const std::string &source)
 {
   const auto geometry = element_attributes(text, "Geometry", source);
@@ -97,8 +148,12 @@ TsaiCamera parse_tsai_xml(const std::string &text, const std::string &source)
 
   TsaiCamera t;
   const double width = g("width"), height = g("height");
-  if (width < 1 || height < 1 || width != std::floor(width) || height != std::floor(height))
-    throw std::runtime_error(source + ": <Geometry> width and height must be positive integers");
+  // At most 1e6 pixels a side, as for the other camera forms (and int stays exact).
+  if (width < 1 || height < 1 || width > 1e6 || height > 1e6 || width != std::floor(width) ||
+      height != std::floor(height))
+    throw std::runtime_error(source +
+                             ": <Geometry> width and height must be whole numbers of pixels, "
+                             "1 to 1000000");
   t.width = int(width);
   t.height = int(height);
   t.ncx = g("ncx");
@@ -120,6 +175,9 @@ TsaiCamera parse_tsai_xml(const std::string &text, const std::string &source)
   t.rz = e("rz");
   if (t.dpx <= 0 || t.dpy <= 0 || t.focal <= 0 || t.sx <= 0)
     throw std::runtime_error(source + ": Tsai dpx, dpy, focal and sx must be positive");
+  if (!(t.cx >= 0 && t.cx <= t.width - 1 && t.cy >= 0 && t.cy <= t.height - 1))
+    throw std::runtime_error(source + ": <Intrinsic> principal point cx, cy must lie in the " +
+                             std::to_string(t.width) + "x" + std::to_string(t.height) + " image");
   return t;
 }
 
@@ -181,7 +239,11 @@ TsaiFit fit_tsai_camera(const TsaiCamera &tsai)
 {
   // Points on the ground seen on a pixel grid, lifted to 0, 1 and 2 m: the heights where people's
   // feet and heads are, so the fit is best where the tracker works.
-  constexpr double kGridStepPx = 16.0;
+  // 16 px apart up to 768 px sides (PETS 2009's), at most 48 a side beyond: the fit's cost stays
+  // bounded for any image size.
+  if (tsai.width < 1 || tsai.height < 1)
+    throw std::invalid_argument("fit_tsai_camera: the image size must be positive");
+  const double grid_step_px = std::max(16.0, std::max(tsai.width, tsai.height) / 48.0);
   constexpr double kMaxRangeMm = 100000.0; // ignore ground beyond 100 m: near the horizon
   const Eigen::Matrix3d r = tsai_rotation(tsai);
   const Eigen::Vector3d centre = -r.transpose() * Eigen::Vector3d(tsai.tx, tsai.ty, tsai.tz);
@@ -189,8 +251,8 @@ TsaiFit fit_tsai_camera(const TsaiCamera &tsai)
   std::vector<cv::Point2f> image;
   std::vector<Eigen::Vector3d> world_m;
   std::vector<cv::Point2d> tsai_px;
-  for (double v = 0; v <= tsai.height - 1; v += kGridStepPx)
-    for (double u = 0; u <= tsai.width - 1; u += kGridStepPx) {
+  for (double v = 0; v <= tsai.height - 1; v += grid_step_px)
+    for (double u = 0; u <= tsai.width - 1; u += grid_step_px) {
       const auto ground = tsai_backproject(tsai, {u, v}, 0.0);
       if (!ground || (*ground - centre).head<2>().norm() > kMaxRangeMm)
         continue;
@@ -219,10 +281,14 @@ TsaiFit fit_tsai_camera(const TsaiCamera &tsai)
   cv::Mat d = (cv::Mat_<double>(1, 5) << -kappa_n, 3 * kappa_n * kappa_n, 0, 0, 0);
   std::vector<cv::Mat> rvecs, tvecs;
   const int flags = cv::CALIB_USE_INTRINSIC_GUESS | cv::CALIB_FIX_K3 | cv::CALIB_ZERO_TANGENT_DIST;
-  cv::calibrateCamera(
-      std::vector<std::vector<cv::Point3f>>{object}, std::vector<std::vector<cv::Point2f>>{image},
-      cv::Size(tsai.width, tsai.height), k, d, rvecs, tvecs, flags,
-      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-15));
+  try {
+    cv::calibrateCamera(
+        std::vector<std::vector<cv::Point3f>>{object}, std::vector<std::vector<cv::Point2f>>{image},
+        cv::Size(tsai.width, tsai.height), k, d, rvecs, tvecs, flags,
+        cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 200, 1e-15));
+  } catch (const cv::Exception &e) { // e.g. a principal point outside the image
+    throw std::runtime_error("Tsai camera cannot be fitted by an OpenCV camera: " + e.msg);
+  }
 
   const cv::Matx33d camera_matrix(k);
   std::vector<double> distortion(d.begin<double>(), d.end<double>());

@@ -53,10 +53,16 @@ public:
 
   // Reads a camera file: OpenCV FileStorage YAML/JSON in the full or the simple form, or a Tsai
   // calibration XML (PETS 2009 style, converted by fit_tsai_camera). Throws std::runtime_error
-  // naming the file and the missing or malformed key.
+  // naming the file and the missing or malformed key. Defined in camera_file.cpp, the one place
+  // that tells the formats apart (load_camera_file).
   static Camera load(const std::string &path);
-  // Writes the full form (YAML or JSON by extension, as cv::FileStorage decides); the optional
-  // comment is written first as YAML comment lines (ignored for JSON).
+  // Parses the text of an OpenCV FileStorage camera file (YAML or JSON, full or simple form; XML
+  // is refused: OpenCV's XML reader crashes on malformed files); `source` names it in the
+  // std::runtime_error thrown for a missing or malformed key.
+  static Camera parse_file_storage(const std::string &text, const std::string &source);
+  // Writes the full form, YAML or JSON by the extension (.yml, .yaml or .json; others throw
+  // std::runtime_error); the optional comment is written first as YAML comment lines (ignored for
+  // JSON).
   void save(const std::string &path, const std::string &comment = "") const;
   // Builds the camera that the simple form describes (see SimpleCameraSpec).
   static Camera from_simple(const SimpleCameraSpec &spec);

@@ -25,8 +25,6 @@ struct TsaiCamera {
   double tx = 0, ty = 0, tz = 0, rx = 0, ry = 0, rz = 0;
 };
 
-// True if the text looks like a Tsai calibration XML (a <Camera> with <Geometry> and <Intrinsic>).
-bool is_tsai_xml(const std::string &text);
 // Reads a Tsai calibration XML; throws std::runtime_error naming the file and the missing or
 // malformed element or attribute.
 TsaiCamera read_tsai_xml(const std::string &path);
@@ -51,7 +49,9 @@ struct TsaiFit {
 };
 
 // Fits an OpenCV camera (fx, fy, cx, cy, k1, k2, rvec, tvec; world in metres) to points on the
-// ground and 1 m and 2 m above it, spread over the image and projected by Tsai's model.
+// ground and 1 m and 2 m above it, spread over the image and projected by Tsai's model. Throws
+// std::runtime_error when the camera sees too little ground or OpenCV cannot fit it, and
+// std::invalid_argument when the fitted camera is not a valid one.
 TsaiFit fit_tsai_camera(const TsaiCamera &tsai);
 
 } // namespace locomotion

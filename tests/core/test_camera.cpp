@@ -1,4 +1,5 @@
 #include "locomotion/camera.hpp"
+#include "locomotion/camera_file.hpp"
 
 #include <gtest/gtest.h>
 #include <opencv2/calib3d.hpp>
@@ -344,6 +345,72 @@ TEST(Camera, BadFilesNameTheFileAndTheKey)
   EXPECT_NE(e.find("garbage.yml"), std::string::npos) << e;
 
   EXPECT_THROW(Camera::load(temp_path("does-not-exist.yml")), std::runtime_error);
+}
+
+// One place tells the forms apart: FileStorage YAML and JSON go to the FileStorage reader, a
+// PETS-style <Camera><Geometry/><Intrinsic/>... to the Tsai reader, whose errors then show. Other
+// XML is refused before OpenCV's XML reader, which dereferences NULL on "<?xml v=" (fuzzing).
+TEST(Camera, FileFormatIsDecidedInOnePlace)
+{
+  const std::string yml = "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\n"
+                          "focal_length_px: 600\ncamera_height_m: 4\ntilt_deg: 25\n";
+  const std::string json = R"({"image_width": 640, "image_height": 480, "focal_length_px": 600,
+    "camera_height_m": 4, "tilt_deg": 25})";
+  const std::string opencv_xml = "<?xml version=\"1.0\"?>\n<opencv_storage>\n"
+                                 "<image_width>640</image_width><image_height>480</image_height>"
+                                 "<focal_length_px>600</focal_length_px><camera_height_m>4"
+                                 "</camera_height_m><tilt_deg>25</tilt_deg></opencv_storage>\n";
+  const std::string tsai_without_extrinsic =
+      "<Camera name=\"x\"><Geometry width=\"768\" height=\"576\"/><Intrinsic focal=\"5\"/>"
+      "</Camera>";
+  EXPECT_EQ(camera_file_format(yml), CameraFileFormat::FileStorage);
+  EXPECT_EQ(camera_file_format(json), CameraFileFormat::FileStorage);
+  EXPECT_EQ(camera_file_format(opencv_xml), CameraFileFormat::FileStorage);
+  EXPECT_EQ(camera_file_format(tsai_without_extrinsic), CameraFileFormat::TsaiXml);
+
+  const Camera expected = Camera::from_simple({640, 480, 600, 4, 25, 0, 0});
+  for (const std::string *text : {&yml, &json}) {
+    const Camera c = parse_camera_file(*text, "memory");
+    EXPECT_LT(cv::norm(c.project({1, 10, 0}) - expected.project({1, 10, 0})), 1e-9) << *text;
+  }
+  for (const std::string &xml :
+       {opencv_xml, std::string("<?xml v="), std::string("\xEF\xBB\xBF<?xml v=\"1\"?>")}) {
+    try {
+      parse_camera_file(xml, "opencv.xml");
+      ADD_FAILURE() << "FileStorage XML parsed: " << xml;
+    } catch (const std::runtime_error &e) {
+      EXPECT_NE(std::string(e.what()).find("opencv.xml: an XML camera file must be Tsai's"),
+                std::string::npos)
+          << e.what();
+    }
+  }
+  EXPECT_THROW(expected.save(temp_path("camera.xml")), std::runtime_error);
+  EXPECT_THROW(expected.save(temp_path("camera.txt")), std::runtime_error);
+  try {
+    parse_camera_file(tsai_without_extrinsic, "view.xml");
+    ADD_FAILURE() << "a Tsai XML without <Extrinsic> parsed";
+  } catch (const std::runtime_error &e) {
+    EXPECT_NE(std::string(e.what()).find("view.xml"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("<Extrinsic>"), std::string::npos) << e.what();
+  }
+  for (const char *blank : {"", " \n\t\n"}) {
+    try {
+      parse_camera_file(blank, "blank.yml");
+      ADD_FAILURE() << "an empty camera file parsed";
+    } catch (const std::runtime_error &e) {
+      EXPECT_NE(std::string(e.what()).find("blank.yml: empty camera file"), std::string::npos)
+          << e.what();
+    }
+  }
+  const std::string folder = temp_path("folder.yml");
+  std::filesystem::create_directory(folder);
+  try {
+    Camera::load(folder);
+    ADD_FAILURE() << "a folder loaded as a camera";
+  } catch (const std::runtime_error &e) {
+    EXPECT_NE(std::string(e.what()).find("is a folder"), std::string::npos) << e.what();
+  }
+  std::filesystem::remove(folder);
 }
 
 TEST(Camera, ResizedCameraProjectsToScaledPixels)

@@ -1,5 +1,7 @@
 #include "locomotion/tsai.hpp"
 
+#include "locomotion/camera_file.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -184,7 +186,7 @@ TEST(Tsai, BadXmlNamesTheElementAndAttribute)
                            "dpy=\"0.00465\"/><Intrinsic focal=\"5.55\" kappa1=\"0.005\" "
                            "cx=\"324\" cy=\"282\" sx=\"1.09\"/><Extrinsic tx=\"828\" ty=\"-3175\" "
                            "tz=\"35469\" rx=\"2.04\" ry=\"-0.89\" rz=\"-0.43\"/></Camera>";
-  EXPECT_TRUE(is_tsai_xml(good));
+  EXPECT_EQ(camera_file_format(good), CameraFileFormat::TsaiXml);
   EXPECT_NO_THROW(parse_tsai_xml(good, "good.xml"));
   auto error = [](const std::string &text) {
     try {
@@ -208,4 +210,29 @@ TEST(Tsai, BadXmlNamesTheElementAndAttribute)
   e = error(no_extrinsic);
   EXPECT_NE(e.find("<Extrinsic>"), std::string::npos) << e;
   EXPECT_THROW(read_tsai_xml("/nonexistent/View_001.xml"), std::runtime_error);
+}
+
+// A hostile camera file must not crash the reader: the former std::regex scan recursed once per
+// character and overflowed the stack on a 100 kB attribute.
+TEST(Tsai, LongAttributesAndJunkDoNotOverflowTheStack)
+{
+  const std::string junk(1 << 20, 'a');
+  const std::string text = "<Camera><Geometry width=\"768\" note=\"" + junk + "\" " + junk +
+                           " height = \"576\" ncx=\"795\" nfx=\"752\" dx=\"0.00485\" "
+                           "dy=\"0.00465\" dpx=\"0.0051\" dpy=\"0.00465\"/><Intrinsic "
+                           "focal=\"5.55\" kappa1=\"0.005\" cx=\"324\" cy=\"282\" "
+                           "sx=\"1.09\"/><Extrinsic tx=\"828\" ty=\"-3175\" tz=\"35469\" "
+                           "rx=\"2.04\" ry=\"-0.89\" rz=\"-0.43\"/></Camera>";
+  const TsaiCamera t = parse_tsai_xml(text, "long.xml");
+  EXPECT_EQ(t.width, 768);
+  EXPECT_EQ(t.height, 576);
+  EXPECT_DOUBLE_EQ(t.rz, -0.43);
+  // An unclosed value and an element without '>' are refused with the element named.
+  EXPECT_THROW(parse_tsai_xml("<Geometry width=\"" + junk, "open.xml"), std::runtime_error);
+  try {
+    parse_tsai_xml("<Camera><Geometry " + junk, "open.xml");
+    ADD_FAILURE() << "an element without '>' parsed";
+  } catch (const std::runtime_error &e) {
+    EXPECT_NE(std::string(e.what()).find("no <Geometry> element"), std::string::npos) << e.what();
+  }
 }
