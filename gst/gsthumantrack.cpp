@@ -46,6 +46,7 @@
 #include "gsthumantrack.h"
 #include "gstlococonvert.h"
 #include "gstlocoevents.h"
+#include "gstlocoframe.h"
 
 #include <gst/locomotion/locomotion.h>
 #include <gst/video/video.h>
@@ -111,6 +112,8 @@ struct GstHumanTrackPrivate {
   bool sent_empty_hold = true;
   bool camera_event_due = true; /* the camera event goes out before the next buffer */
   std::vector<locomotion::Blob> blobs;
+  /* The frame's colours at the mask meta's frame size, for the tracker's appearance term. */
+  LocoFrameConverter colours;
   std::vector<GstLocoTrack> meta_tracks;
   std::vector<cv::Rect> hold;
   /* Confirmed tracks of the last frame and of this one, to tell which ended and where; a few
@@ -621,12 +624,32 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
      * takes how many frame pixels one mask pixel spans. */
     gdouble mask_per_frame = 1.0;
     gst_loco_mask_meta_get_scale (mask_meta, &mask_per_frame, NULL);
+    /* Colour tells apart people side by side. Packed RGB frames of the mask's frame size are
+     * read in place (their channel order is the same for every person, which is all the
+     * comparison needs); other formats are converted; gray frames have no colours. */
+    GstVideoFrame vframe;
+    const bool mapped = GST_VIDEO_INFO_N_COMPONENTS (&p->info) >= 3 &&
+                        gst_video_frame_map (&vframe, &p->info, buf, GST_MAP_READ);
+    cv::Mat colour;
     try {
-      p->tracker->update (mask, 1.0 / mask_per_frame, p->blobs, t);
+      if (mapped) {
+        const cv::Size size (mask_meta->frame_width, mask_meta->frame_height);
+        if (GST_VIDEO_INFO_IS_RGB (&p->info) && GST_VIDEO_INFO_N_PLANES (&p->info) == 1 &&
+            GST_VIDEO_INFO_WIDTH (&p->info) == size.width &&
+            GST_VIDEO_INFO_HEIGHT (&p->info) == size.height)
+          colour = loco_frame_plane (&vframe, 0);
+        else
+          colour = p->colours.to_bgr (&vframe, size);
+      }
+      p->tracker->update (mask, 1.0 / mask_per_frame, p->blobs, t, colour);
     } catch (...) {
+      if (mapped)
+        gst_video_frame_unmap (&vframe);
       gst_buffer_unmap (mask_meta->mask, &map);
       throw;
     }
+    if (mapped)
+      gst_video_frame_unmap (&vframe);
     gst_buffer_unmap (mask_meta->mask, &map);
 
     /* Track metas are in this buffer's pixels (the mask meta's frame size). */

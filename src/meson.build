@@ -1,6 +1,7 @@
 # The core library: C++17 on OpenCV and Eigen, no GStreamer.
 # One line per module; keep the list sorted.
 core_sources = files(
+  'appearance.cpp',
   'background.cpp',
   'bvh.cpp',
   'bvh_writer.cpp',

@@ -28,6 +28,9 @@ PersonTracker::PersonTracker(const Camera &camera, const TrackerParams &p)
   check(p.gate_chi2 > 0 && std::isfinite(p.gate_chi2), "gate_chi2 must be a positive number");
   check(p.gate_max_m > 0, "gate_max_m must be positive (metres)");
   check(p.image_cost >= 0 && std::isfinite(p.image_cost), "image_cost must not be negative");
+  check(p.appearance_cost >= 0 && std::isfinite(p.appearance_cost),
+        "appearance_cost must not be negative");
+  check(p.appearance_rate > 0 && p.appearance_rate <= 1, "appearance_rate must be within (0, 1]");
   check(p.confirm_frames >= 1, "confirm-frames must be at least 1");
   check(p.tentative_drop_frames >= 1, "tentative_drop_frames must be at least 1");
   check(p.drop_frames >= 1, "drop-frames must be at least 1");
@@ -52,6 +55,12 @@ void PersonTracker::reset()
 void PersonTracker::update(const cv::Mat &mask, double mask_scale, const std::vector<Blob> &blobs,
                            double t)
 {
+  update(mask, mask_scale, blobs, t, cv::Mat());
+}
+
+void PersonTracker::update(const cv::Mat &mask, double mask_scale, const std::vector<Blob> &blobs,
+                           double t, const cv::Mat &frame)
+{
   check(std::isfinite(t), "frame time is not a finite number");
   check(!started_ || t > last_t_, "frame time " + std::to_string(t) +
                                       " s does not increase (last " + std::to_string(last_t_) +
@@ -67,6 +76,12 @@ void PersonTracker::update(const cv::Mat &mask, double mask_scale, const std::ve
       expected_.push_back(r);
   }
   detector_.detect(mask, mask_scale, blobs, camera_, expected_, detections_);
+  detection_appearance_.resize(detections_.size());
+  for (size_t j = 0; j < detections_.size(); ++j)
+    detection_appearance_[j] =
+        frame.empty() || params_.appearance_cost == 0
+            ? Appearance{}
+            : appearance_meter_.measure(frame, mask, mask_scale, detections_[j].box);
   associate();
   reacquire(t);
 
@@ -75,6 +90,8 @@ void PersonTracker::update(const cv::Mat &mask, double mask_scale, const std::ve
     if (match_[i] >= 0) {
       used_[match_[i]] = 1;
       apply_match(entries_[i], detections_[match_[i]], t);
+      entries_[i].track.appearance.blend(detection_appearance_[size_t(match_[i])],
+                                         params_.appearance_rate);
     } else {
       apply_miss(entries_[i], mask, mask_scale);
     }
@@ -98,6 +115,7 @@ void PersonTracker::update(const cv::Mat &mask, double mask_scale, const std::ve
     e.track.height_m = d.height_m;
     e.track.width_m = d.width_m;
     apply_match(e, d, t); // counts the first hit; the filter already starts at d
+    e.track.appearance = detection_appearance_[j];
     entries_.push_back(std::move(e));
   }
 
@@ -140,8 +158,11 @@ void PersonTracker::associate()
       const double p_inter = (p & b).area(), p_uni = p.area() + b.area() - p_inter;
       const double miss = 1 - (p_uni > 0 ? p_inter / p_uni : 0);
       // Overlap in the image admits the pair at the gate's cost: ground matches come first.
+      const double colours = params_.appearance_cost * entries_[i].track.appearance.distance(
+                                                           detection_appearance_[size_t(j)]);
       cost_[static_cast<size_t>(i) * cols + j] =
-          !gated     ? std::min(d2 + params_.image_cost * miss * miss, params_.gate_chi2 * 0.999)
+          !gated
+              ? std::min(d2 + params_.image_cost * miss * miss + colours, params_.gate_chi2 * 0.999)
           : overlaps ? params_.gate_chi2 * 0.999
                      : std::numeric_limits<double>::infinity();
     }

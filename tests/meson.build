@@ -14,6 +14,7 @@ test_env.set('GST_DEBUG', '*:2')
 
 # Core unit tests: one executable per module; keep the list sorted.
 core_tests = [
+  'appearance',
   'background',
   'bvh',
   'bvh_writer',

@@ -3,6 +3,7 @@
 // global assignment per frame, and a track lifecycle.
 #pragma once
 
+#include "locomotion/appearance.hpp"
 #include "locomotion/background.hpp"
 #include "locomotion/camera.hpp"
 #include "locomotion/person_detector.hpp"
@@ -36,6 +37,19 @@ struct TrackerParams {
   // (1 - IoU)² of its box with the track's predicted box. A person's column in the image is
   // measured far better than their depth, which tells apart people walking side by side.
   double image_cost = 9.21;
+  // Also added: appearance_cost times the Bhattacharyya distance between the track's colour
+  // appearance and the detection's (0 for equal hue-saturation-value histograms of their
+  // foreground, 1 for disjoint ones), when the frame is given: of two people side by side or
+  // passing, each keeps the box of their own clothes. The track's appearance follows its matched
+  // detections at appearance_rate per frame. 0 turns it off. The cost is the gate's, as
+  // image_cost is: wholly other clothes cost as much as the farthest match the gate admits.
+  // vtest.avi 0-399 (bench/real-bench.sh), MOTA / IDF1 at cost 0, 4, 9.21, 12, 16, 20: 0.686 /
+  // 0.617, 0.707 / 0.693, 0.705 / 0.669, 0.694 / 0.737, 0.689 / 0.800, 0.683 / 0.706 (identity
+  // scores move by whole swaps of long tracks); on the tuning scenes (locomotion-track-bench
+  // bench/tuning/*.json) 9.21 is better than 0 or equal on each, other_subject_10fps MOTA 0.732
+  // -> 0.832.
+  double appearance_cost = 9.21;
+  double appearance_rate = 0.1;
   // A lost track that the gates above leave unmatched may take an unmatched detection within
   // the distance a person moving at reacquire_speed_mps covers since it was last seen (plus
   // twice the measurement noise, at most gate_max_m), if their heights differ by at most
@@ -91,6 +105,7 @@ struct Track {
   int age = 0;                          // frames since the track was created
   int hits = 0;                         // frames with a matched detection
   int misses = 0;                       // consecutive frames without one
+  Appearance appearance;                // colours of the foreground in its box (may be empty)
 };
 
 // Tracks people from per-frame foreground masks and blobs. Not thread-safe; one per stream.
@@ -105,6 +120,10 @@ public:
   // Throws std::invalid_argument on a bad mask or a time that does not increase.
   void update(const cv::Mat &mask, double mask_scale, const std::vector<Blob> &blobs,
               double t_seconds);
+  // The same with the frame itself (8-bit BGR or BGRA/BGRx, frame pixels), whose colours tell
+  // people apart (see appearance_cost); an empty frame: positions only.
+  void update(const cv::Mat &mask, double mask_scale, const std::vector<Blob> &blobs,
+              double t_seconds, const cv::Mat &frame);
 
   // Live tracks (tentative, confirmed and lost), oldest first.
   const std::vector<Track> &tracks() const { return tracks_; }
@@ -152,7 +171,9 @@ private:
   std::vector<Entry> entries_;
   std::vector<Track> tracks_;
   std::vector<PersonHypothesis> detections_;
-  std::vector<cv::Rect> expected_, predicted_; // predicted boxes of the confirmed, of all
+  AppearanceMeter appearance_meter_;
+  std::vector<Appearance> detection_appearance_; // of detections_, this frame
+  std::vector<cv::Rect> expected_, predicted_;   // predicted boxes of the confirmed, of all
   std::vector<double> cost_;
   std::vector<int> match_, rows_, cols_, second_match_;
   std::vector<char> used_;
