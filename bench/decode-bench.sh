@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Decoding accuracy on every benchmark scene (bench/scenes/*.json): renders the scene if needed,
 # runs the whole chain bgsub ! humantrack ! motionflow once with gst-launch-1.0, its flow through
 # a tee to a locomotiondecode with latency 0 and one with the default latency (phase smoothing

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // locomotion-decode-score: scores a decoder's JSON Lines output against a scene's ground truth
 // and prints one Markdown table row (bench/decode-bench.sh builds its tables from these rows).
 #include "locomotion/decode_metrics.hpp"

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Leave one subject out: does the default model hold for people it was not built from? For each
 # CMU subject with walks or runs in data/mocap/cmu (the folder, however many it holds; not the
 # stylised 131 takes), a model is built from every other subject's clips, and a scene of that

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Tracking accuracy against rendered ground truth (bench/track-bench.sh runs it on every scene).
 if get_option('tests').allowed()
   executable('locomotion-track-bench', 'track-bench.cpp',

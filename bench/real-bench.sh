@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Tracking and walk/stand accuracy of the whole chain on real footage: vtest.avi (PETS 2009 S2.L1
 # view 1, Debian's opencv-doc) against the real ground truth of its first 400 frames, the
 # development half (../shared/pets09/S2L1-View_001-truth-frames-0-399.jsonl; development data,

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Scores the chain's JSON Lines output on real footage whose truth has only boxes, ids and
 // walk/stand labels (the PETS 2009 S2.L1 annotation in ../shared/pets09, see its README): CLEAR
 // MOT and IDF1 with boxes matched at IoU >= 0.5 (the MOT Challenge's rule), the walk/stand

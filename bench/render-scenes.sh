@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Renders every benchmark scene (bench/scenes/*.json) with locomotion-scene and prints how long
 # each took. Usage: bench/render-scenes.sh [BUILD_DIR] [OUT_DIR]
 #   BUILD_DIR  meson build folder holding tools/locomotion-scene (default: build)

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Speed of the chain against the decode floor and against a peer, in one run (issue 13).
 #
 # For each input (vtest.avi with the shipped PETS camera at 7 fps, and the generated scenes of

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """The table and JSON of bench/speed-bench.sh from its raw timings.
 
 Usage: speed-report.py INPUTS.tsv RUNS.tsv OUT.json [PROPS]

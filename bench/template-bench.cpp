@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Motion templates (paper Sec. 2.2): speed of MotionTemplates::match per person-frame, and the
 // experiment that chose TemplateParams' default distance and ε.
 //

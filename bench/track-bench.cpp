@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Tracking accuracy of bgsub ! humantrack ! motionflow on rendered scenes with ground truth:
 // renders each scene given, runs the chain, and prints per scene MOTA, IDF1, ID switches and the
 // median ground-position, speed and height errors (never tune parameters on these scenes).

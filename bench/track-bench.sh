@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Tracking accuracy on every benchmark scene (bench/scenes/*.json): MOTA, IDF1, ID switches,
 # misses, false positives, median ground/speed/height errors and the chain's frames per second.
 # Usage: bench/track-bench.sh [BUILD_DIR] [OUT_DIR]

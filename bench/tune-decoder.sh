@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The experiment that chose locomotiondecode's defaults (sigma, stand-template, speed-window,
 # speed-weight): the whole chain on the tuning scenes (bench/tuning/*.json, never the benchmark
 # or test scenes) and on the real development half of vtest.avi (frames 0-399, scored against

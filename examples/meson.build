@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Example applications, built against the installed C API of the metas.
 loco_print = executable('loco-print', 'loco-print.c',
   dependencies : [gst_dep, gstapp_dep, gstlocomotion_meta_dep],

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 /* gst-locomotion: people on the ground plane of a calibrated camera
  * Copyright (C) 2026 gst-locomotion developers
  *

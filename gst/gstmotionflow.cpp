@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 /* gst-locomotion: optical flow of each tracked person
  * Copyright (C) 2026 gst-locomotion developers
  *

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 /* gst-locomotion: draws tracked people, their gait state and decoded pose on the video
  * Copyright (C) 2026 gst-locomotion developers
  *

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The plugin: one shared module, libgstlocomotion.so, registering every element.
 plugin_sources = files(
   'gstbgsub.cpp',

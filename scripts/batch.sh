@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Runs the whole chain (bgsub ! humantrack ! motionflow ! locomotiondecode) over every video of
 # a folder, several at a time with GNU parallel: per video NAME.EXT, OUT/NAME/states.jsonl (the
 # decisions of every frame as JSON Lines) and OUT/NAME/track-ID.bvh (each person's motion).

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Installs what is missing, builds, and runs the whole chain on the bundled default input,
 # vtest.avi (PETS 2009 S2.L1 view 1, from Debian's opencv-doc), and on a generated
 # walk → stand → run scene. Everything goes to one folder, out/ (or $LOCOMOTION_OUT): annotated

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Installs what gst-locomotion needs from Debian 12 packages, only what is missing, then
 # configures and builds into build/ (or $LOCOMOTION_BUILD_DIR). Quiet when all is there.
 set -euo pipefail

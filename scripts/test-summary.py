@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Prints 'tests: N passed, N failed, N skipped' from meson's JUnit log of the last run.
 
 --skipped also lists each skipped test case with its reason; --skips-only-for PATTERN fails

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 #include "locomotion/decoder.hpp"
 
 #include "locomotion/phase_fit.hpp"

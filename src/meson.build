@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The core library: C++17 on OpenCV and Eigen, no GStreamer.
 # One line per module; keep the list sorted.
 core_sources = files(

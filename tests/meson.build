@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Unit tests of the core (GoogleTest), element tests (GstHarness + GoogleTest) and pipeline tests.
 shared_dir = join_paths(meson.project_source_root(), '..', 'shared')
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // locomotion-model: builds the locomotion model from BVH clips, and summarises a model file.
 #include "locomotion/model.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // locomotion-scene: renders a scene file into a video with its camera file and ground truth.
 #include "config.h"
 #include "locomotion/synth_scene.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // locomotion-timeline: draws the state timeline of a decoder's JSON Lines output (like the
 // paper's Fig. 3), one panel per track, with the ground truth underneath when given.
 #include "locomotion/synth_truth.hpp"

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Command-line tools.
 executable('locomotion-model', 'locomotion-model.cpp',
   dependencies : [locomotion_core_dep],

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A person's colour appearance: a hue-saturation-value histogram of their foreground pixels, for
 // telling apart people whose positions alone do not (two people side by side, one passing the
 // other).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Statistical background subtraction with shadow suppression (the paper's Sec. 2 front end).
 #pragma once
 

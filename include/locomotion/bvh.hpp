@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // BVH motion capture: reader (any channel order, unit and up axis) and forward kinematics.
 #pragma once
 

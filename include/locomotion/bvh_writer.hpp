@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // BVH export of a track's recovered motion: the model's canonical skeleton driven by the decoded
 // mode, phase, ground path and heading, so it opens in Blender or any animation tool.
 #pragma once

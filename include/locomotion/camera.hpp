@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Calibrated pinhole camera with OpenCV lens distortion, looking at the ground plane Z = 0.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Camera files of every form: the one place that tells the formats apart and calls their reader.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Gait cycles of a motion clip: body frame, cutting at the phase origin, time normalisation.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Scores a decoder's states (mode and phase per person and frame) against ground truth: mode
 // accuracy, the walk/run/stand confusion matrix and the circular phase error.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The decoder's JSON Lines output (design.md "Outputs"): one line per frame, every frame.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Tracking as recognition for a whole stream: per track, motion-template observations decoded by
 // Viterbi in the HFSM, with fixed-lag decisions for streaming and whole-sequence decoding at the
 // end (the paper's Sec. 2.2-2.4).

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Optical flow inside a person's region, only on foreground pixels (the paper's Sec. 2.2 image
 // motion).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The hierarchical finite state machine of the paper's Fig. 1: the prior motion model that
 // Viterbi decoding runs in.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The locomotion model: mean walk and run cycles and a standing pose, built from motion capture.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The model motion templates of the paper's Sec. 2.2 (Equ. 1) and their distance to the observed
 // optical flow (Equ. 2).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Drawing tracked people on video frames: box and ID, mode and phase label, the decoded pose's
 // skeleton (the paper's Fig. 4) and the measured flow, in a stable colour per track.
 #pragma once

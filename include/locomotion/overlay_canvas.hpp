@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A drawing surface over a video frame's own planes (packed RGB, planar or semi-planar YUV 4:2:0,
 // gray), so overlays draw in place without converting or copying the frame.
 #pragma once

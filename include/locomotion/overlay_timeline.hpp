@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Scrolling state-timeline strips, one per track: the decoded state 0-32 over the last frames,
 // like the paper's Fig. 3.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A novel-viewpoint inset: the recovered 3D poses on the ground plane seen from the side or
 // from above (the paper's Fig. 5(b)), fitted to the people with a metre grid.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Human hypotheses from foreground blobs, gated by the height and width a person would have at
 // that place on the ground (after Zhao & Nevatia CVPR 2001, the paper's ref. [12]).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The optional post-processing of the paper's Sec. 2.4: a linear phase fit per walk/run segment.
 #pragma once
 

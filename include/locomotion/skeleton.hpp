@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The canonical skeleton every model and pose uses, and the map from BVH joint names to it.
 #pragma once
 

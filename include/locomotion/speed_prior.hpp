@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The speed prior P(v | mode) of the paper's first hierarchy (Sec. 2.1).
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // States of the hierarchical locomotion model, numbered as the paper (0-15 walk, 16-31 run, 32
 // stand), and the one table of its modes that everything else reads them from.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Backgrounds of the scene generator: an image file or a procedural textured ground.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Image degradations of the scene generator: camera shake, blur, brightness flicker, noise.
 #pragma once
 

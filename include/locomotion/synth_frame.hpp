@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Rendering a scene frame by frame: background, shadows, people in depth order, degradations,
 // and the frame's ground truth.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Motion of the scene generator's people: BVH clips looped at whole cycles and moved along paths.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Drawing the scene generator's people: shaded, textured capsules, depth order and shadows.
 #pragma once
 

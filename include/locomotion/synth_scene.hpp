@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Scene files of the scene generator: camera, timing, background, degradations and people.
 //
 // A scene file is a JSON object (unknown keys are errors, so typos do not pass silently):

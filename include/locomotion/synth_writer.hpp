@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Writing a rendered scene to disk: MJPEG video, camera file, ground truth, masks.
 #pragma once
 

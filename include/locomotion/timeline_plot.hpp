@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // A state-timeline picture like the paper's Fig. 3: per track, the decoded state 0-32 over frames
 // on labelled bands W1-W16, R1-R16, S, with the true state underneath in grey.
 #pragma once

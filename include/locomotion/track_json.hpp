@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The per-track record of the JSON Lines schema (design.md "Outputs"), shared by the scene
 // generator's truth and the decoder's output so the two cannot drift apart.
 #pragma once

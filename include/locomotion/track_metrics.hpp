@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Scores a tracker's output against ground truth: CLEAR MOT (MOTA, ID switches), IDF1, and the
 // errors of position, speed and height on the matched frames.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Multi-person tracking on the ground plane of a calibrated camera (the paper's Sec. 2 front
 // end, after its ref. [12]): detections from blobs, a constant-velocity Kalman filter per person,
 // global assignment per frame, and a track lifecycle.

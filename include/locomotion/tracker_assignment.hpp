@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Minimum-cost one-to-one assignment of tracks to detections (the Hungarian method).
 #pragma once
 

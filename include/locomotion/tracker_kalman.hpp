@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Constant-velocity Kalman filter of a person's foot point on the ground plane.
 #pragma once
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Tsai's (1987) camera model as the PETS 2009 calibration XML gives it, and its conversion to an
 // OpenCV camera.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Viterbi decoding of the locomotion chain (paper Sec. 2.3) in the log domain, whole-sequence or
 // fixed-lag, with forward-backward posteriors as the confidence of each decision.
 #pragma once

@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # scripts/batch.sh on a folder of three short videos (two rendered scenes, each with its camera
 # as NAME.yml, and the first 30 frames of vtest.avi with the PETS camera), two at a time: one
 # JSON Lines file with a line per frame and a BVH file per person for each video; a second run

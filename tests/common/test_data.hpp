@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Where the tests find motion capture: the CMU clips shipped in the repository (data/mocap), and
 // the development data beside the checkout (../shared/mocap: Xia and SFU clips, not shipped).
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Synthetic images shared by the core and the element tests (OpenCV only, header-only).
 #pragma once
 

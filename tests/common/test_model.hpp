@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The committed default model for core tests, found through meson test's environment, and the
 // camera the template and decoder tests look through.
 #pragma once

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Colour appearances of people: histograms of their foreground, compared by Bhattacharyya
 // distance, and their use by the tracker.
 #include "locomotion/appearance.hpp"

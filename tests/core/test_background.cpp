@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Background subtraction on synthetic scenes whose foreground is known exactly.
 #include "locomotion/background.hpp"
 #include "../common/test_images.hpp"

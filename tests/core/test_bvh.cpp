@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // BVH reader and forward kinematics: hand-computed skeletons, malformed files, the real clips.
 #include "locomotion/bvh.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // BVH export: the written file, read back by this project's own BVH reader and joint map, puts
 // every joint where the model's pose placed on the ground path says, through mode changes and
 // turns; the frame count and time survive; bad input gives clear errors.

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Gait cycles: a synthetic walker with known period and speed, then the real clips.
 #include "locomotion/cycles.hpp"
 

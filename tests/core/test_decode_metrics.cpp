@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Decoding scores on hand-made truth and decoded sequences whose scores are counted by hand:
 // exclusion windows around mode changes, each track's first second, visibility, the confusion
 // matrix, the circular phase error (15 vs 0 is one phase) and its quantiles.

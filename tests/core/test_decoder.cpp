@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The stream decoder (fixed lag, whole sequence, track lives, validation, poses) and its JSON Lines
 // writer.
 #include "locomotion/decoder.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Flow on images whose motion is known exactly.
 #include "locomotion/flow.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Motion templates and template distance (paper Sec. 2.2, Equ. 1 and 2): limb motion against
 // hand-computed flows, the distance's edge cases, rendered templates against the projected joint
 // motion, and template matching on rendered scenes against their ground truth.

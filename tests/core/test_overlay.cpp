@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The overlay's drawing code: canvases over BGR, I420 and NV12 planes checked by converting back
 // with OpenCV's own YUV decoder, label placement, track colours, the side/top view geometry and
 // the state timeline.

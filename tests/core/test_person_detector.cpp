@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Person hypotheses from synthetic masks of people and other objects seen by a known camera.
 #include "locomotion/person_detector.hpp"
 

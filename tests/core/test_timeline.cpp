@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The state-timeline picture: its size, the decoded curve at the rows of the given states in the
 // track's colour, the matched truth in grey underneath, one panel per track, and clear errors.
 #include "locomotion/timeline_plot.hpp"

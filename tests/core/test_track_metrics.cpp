@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Tracking scores on hand-made sequences whose MOTA and IDF1 are known.
 #include "locomotion/track_metrics.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The tracker on synthetic scenes of people moving on the ground with known paths.
 #include "locomotion/tracker.hpp"
 

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The assignment solver against exhaustive search on random problems.
 #include "locomotion/tracker_assignment.hpp"
 

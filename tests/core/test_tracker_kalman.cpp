@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The ground-plane Kalman filter on trajectories of known motion.
 #include "locomotion/tracker_kalman.hpp"
 

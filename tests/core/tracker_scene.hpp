@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Synthetic foreground for the tracker tests: upright people (body and head as flat quads facing
 // the camera) and other objects rasterised through a known camera, with their blobs.
 #pragma once

@@ -1,4 +1,5 @@
 #!/usr/bin/env python3
+# SPDX-License-Identifier: LGPL-2.1-or-later
 """Docs that run: every gst-launch-1.0 line of README.md and of the elements' documentation
 (the `## Example launch line` blocks of the SECTION doc comments in gst/*.cpp) runs on a short
 input and writes what it says it writes.

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The Python example examples/loco_print.py on a rendered scene: it reads the metas through
 # GObject introspection (GstLocomotion-1.0) and prints exactly what the C example prints; then the
 # introspected accessors of the joints and the skeleton give a person's pose, and the flow's

@@ -1,4 +1,5 @@
 #!/bin/sh
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The example app examples/loco-print.c on a rendered scene: it runs the whole chain, reads the
 # metas through the installed C API and prints each person's mode and phase per frame.
 # Usage: test-loco-print.sh LOCO_PRINT LOCOMOTION_SCENE SCENE.json OUT_DIR

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 #include "loco_test_utils.hpp"
 #include "../common/test_images.hpp"
 

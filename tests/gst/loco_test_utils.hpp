@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Helpers for element tests: frames from OpenCV images, masks out of metas, overlap scores.
 #pragma once
 

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Element tests: GstHarness driven by GoogleTest, against the plugin built in gst/.
 gst_test_utils = static_library('loco-test-utils', 'loco_test_utils.cpp',
   dependencies : [gstcheck_dep, gstvideo_dep, gstapp_dep, gstlocomotion_meta_dep,

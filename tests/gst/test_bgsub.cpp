@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // bgsub in GstHarness: masks against known foreground, in every accepted format and stride.
 #include "loco_test_utils.hpp"
 #include "../common/test_images.hpp"

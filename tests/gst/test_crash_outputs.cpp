@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Outputs survive a crash (issue 15): gst-launch-1.0 runs the whole chain on a rendered scene in
 // real time and is killed with SIGKILL mid-stream. What it leaves: a JSON Lines file of whole
 // lines, each valid JSON, frames consecutive from 0; no offline file and no BVH file under their

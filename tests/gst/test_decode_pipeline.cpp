@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The whole chain with real gst-launch-1.0 on a rendered walk → stand → run scene: modes and
 // phases against the scene's truth, the bus messages, the JSON Lines and BVH outputs.
 #include <glib.h>

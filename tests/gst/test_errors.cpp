@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Errors inside the elements reach the bus instead of hanging the pipeline (issue 15): an
 // exception thrown while tracking, settings changed from another thread while frames flow
 // (the object lock is never held around code that can throw, allocate a pool or post), and a

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Faults in a running chain (issue 15): frame size, format and frame rate changing mid-stream
 // through every element, flushing seeks while locomotiondecode holds frames, EOS right after a
 // flush, stopping before EOS, NULL <-> PLAYING a hundred times with data flowing, every state

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // humantrack in GstHarness: a person of known height and speed drawn into mask metas through a
 // known camera.
 #include "loco_test_utils.hpp"

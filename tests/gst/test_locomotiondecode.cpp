@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // locomotiondecode in a GstHarness: fixed-lag holding, the latency query, EOS and flush, outputs
 // and their errors, and what it does without upstream metas.
 #include <gst/check/gstharness.h>

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The four metas through queue, tee, videoconvert and videoscale: kept, shared, rescaled right.
 #include "loco_test_utils.hpp"
 

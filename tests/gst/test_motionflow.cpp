@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // motionflow in GstHarness: known motion of a textured square inside a track's box; every method
 // on real footage.
 #include "loco_test_utils.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The chain bgsub ! humantrack ! motionflow on rendered scenes, scored against their truth.
 #include "loco_test_utils.hpp"
 #include "../common/test_data.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // skeletonoverlay in GstHarness: skeletons drawn in the track colour on padded-stride I420,
 // NV12, BGRx and RGBA frames (read back with OpenCV's own decoders), nothing drawn elsewhere,
 // switches, the one warning without metas, the inset and timeline areas, model-only, and the

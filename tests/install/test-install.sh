@@ -1,4 +1,5 @@
 #!/usr/bin/env bash
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # Installs like a plugin: `meson install --destdir` into a temporary folder, then, from there
 # only, gst-inspect-1.0 finds the five elements, pkg-config finds gstreamer-locomotion-1.0, and
 # examples/loco-print.c builds against the installed headers and library and runs the chain on a

@@ -1,3 +1,4 @@
+/* SPDX-License-Identifier: LGPL-2.1-or-later */
 /* gst-locomotion metadata library
  * Copyright (C) 2026 gst-locomotion developers
  *

@@ -1,3 +1,4 @@
+# SPDX-License-Identifier: LGPL-2.1-or-later
 # The public C API of the metas: installed with a pkg-config file so applications can read them.
 loco_meta_sources = files(
   'gstlocoflowmeta.c',
