@@ -381,7 +381,7 @@ LocomotionModel LocomotionModel::parse(const std::string &text, const std::strin
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error &e) {
+  } catch (const json::exception &e) { // parse_error, and out_of_range for a number like 1e999
     rd.fail(std::string("not valid JSON: ") + e.what());
   }
   const json &version = rd.at(j, "version", "model");

@@ -301,7 +301,7 @@ Scene parse_scene(const std::string &json_text, const std::string &base_dir,
   json root;
   try {
     root = json::parse(json_text);
-  } catch (const json::parse_error &e) {
+  } catch (const json::exception &e) { // parse_error, and out_of_range for a number like 1e999
     throw std::runtime_error(source + ": not valid JSON: " + e.what());
   }
   const Where w{source, ""};

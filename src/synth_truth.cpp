@@ -29,6 +29,35 @@ double get_number(const json &obj, const char *key, const std::string &source, i
   return obj[key].get<double>();
 }
 
+// A whole number within int's range: converting any other number to int is undefined.
+int to_int(const json &v, const std::string &what, const std::string &source, int line)
+{
+  const double x = v.is_number() ? v.get<double>() : std::nan("");
+  if (!(x == std::floor(x) && std::abs(x) <= std::numeric_limits<int>::max()))
+    fail(source, line,
+         what + " must be a whole number within ±" +
+             std::to_string(std::numeric_limits<int>::max()));
+  return int(x);
+}
+
+int get_int(const json &obj, const char *key, const std::string &source, int line)
+{
+  if (!obj.contains(key))
+    fail(source, line, std::string("key \"") + key + "\" missing");
+  return to_int(obj[key], std::string("key \"") + key + "\"", source, line);
+}
+
+// An optional number: the fallback when the key is absent.
+double optional_number(const json &obj, const char *key, double fallback, const std::string &source,
+                       int line)
+{
+  if (!obj.contains(key))
+    return fallback;
+  if (!obj[key].is_number())
+    fail(source, line, std::string("key \"") + key + "\" is not a number");
+  return obj[key].get<double>();
+}
+
 } // namespace
 
 std::string truth_json_line(const TruthFrame &f)
@@ -59,27 +88,36 @@ TruthFrame parse_truth_line(const std::string &text, const std::string &source, 
   json j;
   try {
     j = json::parse(text);
-  } catch (const json::parse_error &e) {
+  } catch (const json::exception &e) { // parse_error, and out_of_range for a number like 1e999
     fail(source, line, std::string("not valid JSON: ") + e.what());
   }
   TruthFrame f;
   if (!j.is_object() || !j.contains("frame") || !j["frame"].is_number_integer())
     fail(source, line, "key \"frame\" missing or not an integer");
-  f.frame = j["frame"].get<int>();
-  if (j.contains("pts") && j["pts"].is_number_integer())
+  f.frame = to_int(j["frame"], "key \"frame\"", source, line);
+  if (j.contains("pts") && j["pts"].is_number_integer()) {
+    // Beyond int64 (about 292 years in ns) a pts is not one.
+    if (j["pts"].is_number_unsigned() &&
+        j["pts"].get<std::uint64_t>() > std::uint64_t(std::numeric_limits<std::int64_t>::max()))
+      fail(source, line, "key \"pts\" is beyond a 64-bit time in nanoseconds");
     f.pts = j["pts"].get<std::int64_t>();
+  }
   if (!j.contains("tracks") || !j["tracks"].is_array())
     fail(source, line, "key \"tracks\" missing or not a list");
   for (const json &t : j["tracks"]) {
+    if (!t.is_object())
+      fail(source, line, "each of \"tracks\" must be an object {\"id\", \"bbox\", ...}");
     TruthTrack tr;
-    tr.id = int(get_number(t, "id", source, line));
+    tr.id = get_int(t, "id", source, line);
     const json &b = t.value("bbox", json());
     if (!b.is_array() || b.size() != 4)
       fail(source, line, "key \"bbox\" must be [x, y, w, h]");
-    tr.bbox = cv::Rect(b[0].get<int>(), b[1].get<int>(), b[2].get<int>(), b[3].get<int>());
+    tr.bbox = cv::Rect(
+        to_int(b[0], "key \"bbox\" x", source, line), to_int(b[1], "key \"bbox\" y", source, line),
+        to_int(b[2], "key \"bbox\" w", source, line), to_int(b[3], "key \"bbox\" h", source, line));
     const json &g = t.value("ground", json());
-    if (!g.is_array() || g.size() != 2)
-      fail(source, line, "key \"ground\" must be [x, y]");
+    if (!g.is_array() || g.size() != 2 || !g[0].is_number() || !g[1].is_number())
+      fail(source, line, "key \"ground\" must be [x, y] in metres");
     tr.ground = {g[0].get<double>(), g[1].get<double>()};
     tr.height = get_number(t, "height", source, line);
     tr.speed = get_number(t, "speed", source, line);
@@ -91,11 +129,11 @@ TruthFrame parse_truth_line(const std::string &text, const std::string &source, 
     } catch (const std::invalid_argument &e) {
       fail(source, line, e.what());
     }
-    tr.phase = int(get_number(t, "phase", source, line));
-    tr.state = int(get_number(t, "state", source, line));
+    tr.phase = get_int(t, "phase", source, line);
+    tr.state = get_int(t, "state", source, line);
     tr.confidence = get_number(t, "confidence", source, line);
-    tr.phi = t.value("phi", 0.0);
-    tr.visible = t.value("visible", 1.0);
+    tr.phi = optional_number(t, "phi", 0.0, source, line);
+    tr.visible = optional_number(t, "visible", 1.0, source, line);
     if (t.contains("joints2d")) {
       const json &js = t["joints2d"];
       if (!js.is_array() || js.size() != size_t(kJointCount))
@@ -125,11 +163,16 @@ std::vector<TruthFrame> read_truth(const std::string &path)
   std::ifstream in(path);
   if (!in)
     throw std::runtime_error(path + ": cannot open the JSON Lines file");
+  return parse_truth(in, path);
+}
+
+std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &source)
+{
   std::vector<TruthFrame> frames;
   std::string text;
   for (int line = 1; std::getline(in, text); ++line)
     if (!text.empty())
-      frames.push_back(parse_truth_line(text, path, line));
+      frames.push_back(parse_truth_line(text, source, line));
   return frames;
 }
 

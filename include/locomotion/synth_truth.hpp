@@ -10,6 +10,7 @@
 
 #include <array>
 #include <cstdint>
+#include <istream>
 #include <optional>
 #include <string>
 #include <vector>
@@ -52,5 +53,7 @@ TruthFrame parse_truth_line(const std::string &line, const std::string &source, 
 
 // Reads a whole truth (or decoder output) JSON Lines file.
 std::vector<TruthFrame> read_truth(const std::string &path);
+// Same, from a stream; `source` names it in error messages. Empty lines are skipped.
+std::vector<TruthFrame> parse_truth(std::istream &in, const std::string &source);
 
 } // namespace locomotion

@@ -296,6 +296,8 @@ TEST(Model, BadFilesGiveClearErrors)
   REQUIRE_DEFAULT_MODEL();
   nlohmann::json good = nlohmann::json::parse(model.to_json());
   expect_parse_error("{not json", {"bad.json", "not valid JSON"});
+  // A number beyond double is nlohmann's out_of_range, not a parse_error (found by fuzzing).
+  expect_parse_error("{\"version\": 1e999}", {"bad.json", "not valid JSON", "number overflow"});
   expect_parse_error("[]", {"bad.json", "model is not a JSON object"});
   nlohmann::json j = good;
   j["version"] = 99;

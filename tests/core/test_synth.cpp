@@ -5,6 +5,7 @@
 #include "locomotion/synth_frame.hpp"
 #include "locomotion/synth_motion.hpp"
 #include "locomotion/synth_scene.hpp"
+#include "locomotion/synth_truth.hpp"
 #include "locomotion/synth_writer.hpp"
 
 #include <gtest/gtest.h>
@@ -427,4 +428,42 @@ TEST(Synth, ImageBackgroundAndCameraShake)
   const cv::Point2d ca(ma.m10 / ma.m00, ma.m01 / ma.m00), cb(mb.m10 / mb.m00, mb.m01 / mb.m00);
   EXPECT_NEAR(cv::norm(cb - ca - shift), 0.0, 0.6);
   fs::remove_all(dir);
+}
+
+// Truth and decoder lines with values that do not fit are refused naming the file, the line and
+// the key (fuzzing found a bbox of 3e85 converted to int, undefined, and type errors escaping).
+TEST(SynthTruth, BadLinesNameTheLineAndTheKey)
+{
+  const std::string track = R"("id": 1, "bbox": [1, 2, 3, 4], "ground": [0.5, 6], "height": 1.7,
+    "speed": 1.4, "heading": 0, "mode": "walk", "phase": 3, "state": 3, "confidence": 1)";
+  auto line = [&](const std::string &extra) {
+    return "{\"frame\": 7, \"pts\": 280000000, \"tracks\": [{" + track + extra + "}]}";
+  };
+  const TruthFrame good = parse_truth_line(line(""), "t.jsonl", 1);
+  ASSERT_EQ(good.tracks.size(), 1u);
+  EXPECT_EQ(good.tracks[0].bbox, cv::Rect(1, 2, 3, 4));
+  EXPECT_EQ(good.tracks[0].phase, 3);
+  auto error = [](const std::string &text) {
+    try {
+      parse_truth_line(text, "t.jsonl", 9);
+    } catch (const std::runtime_error &e) {
+      return std::string(e.what());
+    }
+    return std::string("no error");
+  };
+  std::string big_bbox = line("");
+  big_bbox.replace(big_bbox.find("[1, 2, 3, 4]"), 12, "[3.3e85, 2, 3, 4]");
+  EXPECT_NE(error(big_bbox).find("t.jsonl:9: key \"bbox\" x must be a whole number"),
+            std::string::npos)
+      << error(big_bbox);
+  std::string text_bbox = line("");
+  text_bbox.replace(text_bbox.find("[1, 2, 3, 4]"), 12, "[\"1\", 2, 3, 4]");
+  EXPECT_NE(error(text_bbox).find("\"bbox\""), std::string::npos) << error(text_bbox);
+  std::string half_phase = line("");
+  half_phase.replace(half_phase.find("\"phase\": 3"), 10, "\"phase\": 3.5");
+  EXPECT_NE(error(half_phase).find("\"phase\""), std::string::npos) << error(half_phase);
+  EXPECT_NE(error(line(", \"phi\": \"half\"")).find("\"phi\" is not a number"), std::string::npos);
+  EXPECT_NE(error("{\"frame\": 1e999}").find("not valid JSON"), std::string::npos);
+  EXPECT_NE(error("{\"frame\": 1, \"tracks\": [7]}").find("must be an object"), std::string::npos);
+  EXPECT_NE(error("{\"frame\": 4294967296, \"tracks\": []}").find("\"frame\""), std::string::npos);
 }
