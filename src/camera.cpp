@@ -456,8 +456,12 @@ Camera Camera::parse_file_storage(const std::string &text, const std::string &pa
     if (!fs.root().isMap()) // a list or a scalar at the top, where the keys should be
       throw std::runtime_error(path + ": the top level must be a map of keys; " + kFormsHelp);
     return read_forms(fs, path);
+  } catch (const std::runtime_error &) {
+    throw; // ours, naming the key
   } catch (const cv::Exception &e) {
     throw std::runtime_error(unreadable + ": " + e.msg);
+  } catch (const std::exception &e) { // OpenCV's YAML reader lets std::length_error out (fuzzing)
+    throw std::runtime_error(unreadable + ": " + e.what());
   }
 }
 
