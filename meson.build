@@ -44,6 +44,17 @@ cdata.set_quoted('LOCOMOTION_SOURCE_DATADIR', join_paths(meson.project_source_ro
 configure_file(output : 'config.h', configuration : cdata)
 config_inc = include_directories('.')
 
+if get_option('fuzzing')
+  if meson.get_compiler('cpp').get_id() != 'clang'
+    error('-Dfuzzing=true needs clang for libFuzzer: CC=clang CXX=clang++ meson setup ... ' +
+      '(scripts/fuzz.sh does it)')
+  endif
+  # Coverage for libFuzzer in every object; only the fuzz targets link its main. Undefined
+  # behaviour aborts, so the fuzzer sees it as a crash.
+  add_project_arguments('-fsanitize=fuzzer-no-link', '-fno-sanitize-recover=all',
+    language : ['c', 'cpp'])
+endif
+
 subdir('src')
 install_data('data/locomotion-model.json',
   install_dir : join_paths(get_option('datadir'), 'gst-locomotion'))
@@ -54,6 +65,10 @@ subdir('gst')
 subdir('tools')
 if get_option('tests').allowed()
   subdir('tests')
+endif
+# The parsers' fuzz targets and their regression test (that one with the tests).
+if get_option('tests').allowed() or get_option('fuzzing')
+  subdir('tests/fuzz')
 endif
 if get_option('examples').allowed()
   subdir('examples')
