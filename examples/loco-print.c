@@ -65,16 +65,25 @@ main (int argc, char **argv)
     return 1;
   }
   sink = gst_bin_get_by_name (GST_BIN (pipeline), "sink");
+  bus = gst_element_get_bus (pipeline);
   gst_element_set_state (pipeline, GST_STATE_PLAYING);
 
-  while ((sample = gst_app_sink_pull_sample (GST_APP_SINK (sink)))) {
-    print_frame (frame++, gst_sample_get_buffer (sample));
-    gst_sample_unref (sample);
+  /* Until the end of the stream, or an error: one that stops the pipeline before its first
+   * frame (a missing model, a bad camera file) never brings EOS to the sink. */
+  msg = NULL;
+  while (!gst_app_sink_is_eos (GST_APP_SINK (sink))) {
+    sample = gst_app_sink_try_pull_sample (GST_APP_SINK (sink), 100 * GST_MSECOND);
+    if (sample) {
+      print_frame (frame++, gst_sample_get_buffer (sample));
+      gst_sample_unref (sample);
+    } else if ((msg = gst_bus_pop_filtered (bus, GST_MESSAGE_ERROR))) {
+      break;
+    }
   }
 
   /* The stream ended or failed: say which. */
-  bus = gst_element_get_bus (pipeline);
-  msg = gst_bus_pop_filtered (bus, GST_MESSAGE_ERROR);
+  if (!msg)
+    msg = gst_bus_pop_filtered (bus, GST_MESSAGE_ERROR);
   if (msg) {
     gchar *debug = NULL;
     gst_message_parse_error (msg, &error, &debug);

@@ -51,19 +51,27 @@ def main(argv):
         f'humantrack camera="{camera}" framerate={framerate} ! motionflow ! '
         "locomotiondecode ! appsink name=sink sync=false")
     sink = pipeline.get_by_name("sink")
+    bus = pipeline.get_bus()
     pipeline.set_state(Gst.State.PLAYING)
 
+    # Until the end of the stream, or an error: one that stops the pipeline before its first
+    # frame (a missing model, a bad camera file) never brings EOS to the sink.
     frame = 0
-    while True:
-        sample = sink.emit("pull-sample")
-        if sample is None:
+    msg = None
+    while not sink.get_property("eos"):
+        sample = sink.emit("try-pull-sample", 100 * Gst.MSECOND)
+        if sample is not None:
+            print_frame(frame, sample.get_buffer())
+            frame += 1
+            continue
+        msg = bus.pop_filtered(Gst.MessageType.ERROR)
+        if msg is not None:
             break
-        print_frame(frame, sample.get_buffer())
-        frame += 1
 
     # The stream ended or failed: say which.
     status = 0
-    msg = pipeline.get_bus().pop_filtered(Gst.MessageType.ERROR)
+    if msg is None:
+        msg = bus.pop_filtered(Gst.MessageType.ERROR)
     if msg is not None:
         error, debug = msg.parse_error()
         print(f"error: {error.message} ({debug or ''})", file=sys.stderr)

@@ -110,11 +110,34 @@ enum {
  * gait phases stop advancing. */
 #define MAX_CAPTURE_FPS 1000
 
-/* Where the default model is looked for: installed, then in the source tree. */
-static const char *const default_models[] = {
-  LOCOMOTION_DATADIR "/locomotion-model.json",
-  LOCOMOTION_SOURCE_DATADIR "/locomotion-model.json",
-};
+/* Where the default model is looked for: installed; and in the source tree, but only by the
+ * plugin of the build tree (an installed or packaged plugin must not read the build machine's
+ * sources). */
+static const char *const installed_model = LOCOMOTION_DATADIR "/locomotion-model.json";
+static const char *const source_model = LOCOMOTION_SOURCE_DATADIR "/locomotion-model.json";
+
+/* Whether this element's plugin is the one built in the build tree's gst/ folder. */
+static bool
+gst_locomotion_decode_from_build_tree (GstLocomotionDecode *self)
+{
+  GstElementFactory *factory = gst_element_get_factory (GST_ELEMENT (self));
+  GstPlugin *plugin = factory ? gst_plugin_feature_get_plugin (GST_PLUGIN_FEATURE (factory)) : NULL;
+  if (!plugin)
+    return false;
+  const gchar *file = gst_plugin_get_filename (plugin);
+  bool built = false;
+  if (file) {
+    gchar *dir = g_path_get_dirname (file);
+    gchar *here = g_canonicalize_filename (dir, NULL);
+    gchar *build = g_canonicalize_filename (LOCOMOTION_BUILD_PLUGINDIR, NULL);
+    built = g_strcmp0 (here, build) == 0;
+    g_free (build);
+    g_free (here);
+    g_free (dir);
+  }
+  gst_object_unref (plugin);
+  return built;
+}
 
 struct GstLocomotionDecodePrivate {
   /* Properties (under the object lock). */
@@ -215,7 +238,8 @@ gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
       g_param_spec_string ("model", "Model file",
           "Locomotion model (JSON, written by locomotion-model build from BVH motion capture); "
           "unset: the default model built from CMU motion capture, installed "
-          "in " LOCOMOTION_DATADIR,
+          "in " LOCOMOTION_DATADIR " (or in $GST_LOCOMOTION_DATADIR, for an install staged "
+          "elsewhere)",
           NULL, ready));
   /**
    * GstLocomotionDecode:camera:
@@ -672,15 +696,28 @@ gst_locomotion_decode_start (GstLocomotionDecode *self)
   GST_OBJECT_UNLOCK (self);
 
   if (model_path.empty ()) {
-    for (const char *candidate : default_models)
-      if (g_file_test (candidate, G_FILE_TEST_IS_REGULAR)) {
+    /* GST_LOCOMOTION_DATADIR: an install staged elsewhere than its prefix (a package being
+     * built, a destdir) or moved. */
+    const gchar *env_dir = g_getenv ("GST_LOCOMOTION_DATADIR");
+    const std::string env_model =
+        env_dir && *env_dir ? std::string (env_dir) + "/locomotion-model.json" : std::string ();
+    const bool from_build = gst_locomotion_decode_from_build_tree (self);
+    std::string looked;
+    for (const std::string &candidate : { env_model, std::string (installed_model),
+             std::string (from_build ? source_model : "") }) {
+      if (candidate.empty ())
+        continue;
+      if (g_file_test (candidate.c_str (), G_FILE_TEST_IS_REGULAR)) {
         model_path = candidate;
         break;
       }
+      looked += (looked.empty () ? "" : ", ") + candidate;
+    }
     if (model_path.empty ()) {
       GST_ELEMENT_ERROR (self, RESOURCE, NOT_FOUND, ("The default locomotion model is missing."),
-          ("Looked for %s and %s; install gst-locomotion or set model=FILE.", default_models[0],
-              default_models[1]));
+          ("Looked for %s; install gst-locomotion, set GST_LOCOMOTION_DATADIR to the folder "
+           "that holds locomotion-model.json, or set model=FILE.",
+              looked.c_str ()));
       return false;
     }
   }

@@ -14,9 +14,12 @@ plugin_sources = files(
 )
 
 gstlocomotion_plugin = shared_module('gstlocomotion', plugin_sources,
-  cpp_args : ['-DHAVE_CONFIG_H'],
+  # The plugin of the build tree may read the default model from the source tree; installed
+  # ones only from the prefix.
+  cpp_args : ['-DHAVE_CONFIG_H',
+    '-DLOCOMOTION_BUILD_PLUGINDIR="@0@"'.format(meson.current_build_dir())],
   include_directories : [config_inc],
-  dependencies : [locomotion_core_dep, gstlocomotion_meta_dep, gst_dep, gstbase_dep,
+  dependencies : [locomotion_runtime_dep, gstlocomotion_meta_dep, gst_dep, gstbase_dep,
     gstvideo_dep],
   gnu_symbol_visibility : 'hidden',
   install : true,

@@ -102,4 +102,13 @@ print(f"joints through the accessors: {checked} person-frames, hips and head whe
       f"{len(pairs)} bones; flow: {flow_valid} measured vectors in {flow_fields} fields, "
       f"{flow_moved} moved")
 PY
+# An error before the first frame ends the Python app too, with the element's message.
+echo "not a camera" > "$out/bad-camera.yml"
+status=0
+timeout 60 "$python" "$py" "$out/video.avi" "$out/bad-camera.yml" > /dev/null 2> "$out/bad.err" ||
+  status=$?
+[ "$status" -ne 124 ] || { echo "FAIL: loco_print.py hung on a bad camera file"; exit 1; }
+[ "$status" -ne 0 ] || { echo "FAIL: loco_print.py accepted a bad camera file"; exit 1; }
+grep -q "^error: " "$out/bad.err" || { echo "FAIL: no error printed"; tail "$out/bad.err"; exit 1; }
+echo "loco_print.py on a bad camera file: $(grep '^error: ' "$out/bad.err" | cut -c1-100)"
 echo "PASS"

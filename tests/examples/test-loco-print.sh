@@ -22,4 +22,13 @@ walks=$(grep -c ' walk ' "$out/print.txt" || true)
 echo "$lines person-frames printed, $walks walking ($frames frames, 2 people walking)"
 [ "$lines" -ge "$frames" ] || { echo "FAIL: too few person-frames"; exit 1; }
 [ $((walks * 2)) -ge "$lines" ] || { echo "FAIL: fewer than half the person-frames walk"; exit 1; }
+# An error before the first frame (a camera file that is not one) ends the app with the
+# element's message and a failure status, not a wait for frames that never come.
+echo "not a camera" > "$out/bad-camera.yml"
+status=0
+timeout 60 "$print" "$out/video.avi" "$out/bad-camera.yml" > /dev/null 2> "$out/bad.err" || status=$?
+[ "$status" -ne 124 ] || { echo "FAIL: the app hung on a bad camera file"; exit 1; }
+[ "$status" -ne 0 ] || { echo "FAIL: a bad camera file was accepted"; exit 1; }
+grep -q "^error: " "$out/bad.err" || { echo "FAIL: no error printed"; tail "$out/bad.err"; exit 1; }
+echo "a bad camera file: $(grep '^error: ' "$out/bad.err" | cut -c1-100)"
 echo "PASS"

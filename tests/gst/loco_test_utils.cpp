@@ -151,6 +151,20 @@ std::string take_pipeline_error(GstElement *pipeline)
   return error;
 }
 
+std::string message_text(GstMessage *m)
+{
+  GError *err = nullptr;
+  gchar *debug = nullptr;
+  if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR)
+    gst_message_parse_error(m, &err, &debug);
+  else
+    gst_message_parse_warning(m, &err, &debug);
+  std::string s = std::string(err ? err->message : "") + " | " + (debug ? debug : "");
+  g_clear_error(&err);
+  g_free(debug);
+  return s;
+}
+
 std::vector<locomotion::ObservedTrack> observed_tracks(const ChainFrame &frame)
 {
   std::vector<locomotion::ObservedTrack> out;

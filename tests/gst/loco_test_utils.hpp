@@ -57,4 +57,7 @@ std::vector<locomotion::ObservedTrack> observed_tracks(const ChainFrame &frame);
 // The first error posted on a pipeline's bus, "message: debug", popped; "" when there is none.
 std::string take_pipeline_error(GstElement *pipeline);
 
+// The text of an error or warning message: "message | debug".
+std::string message_text(GstMessage *m);
+
 } // namespace loco_test

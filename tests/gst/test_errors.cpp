@@ -30,20 +30,6 @@ struct Said {
   std::string error, warning; // "message | debug"; "" when none
 };
 
-std::string text_of(GstMessage *m)
-{
-  GError *err = nullptr;
-  gchar *debug = nullptr;
-  if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR)
-    gst_message_parse_error(m, &err, &debug);
-  else
-    gst_message_parse_warning(m, &err, &debug);
-  std::string s = std::string(err ? err->message : "") + " | " + (debug ? debug : "");
-  g_clear_error(&err);
-  g_free(debug);
-  return s;
-}
-
 Said take_messages(GstBus *bus)
 {
   Said said;
@@ -51,7 +37,7 @@ Said take_messages(GstBus *bus)
              gst_bus_pop_filtered(bus, GstMessageType(GST_MESSAGE_ERROR | GST_MESSAGE_WARNING))) {
     std::string &slot = GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR ? said.error : said.warning;
     if (slot.empty())
-      slot = text_of(m);
+      slot = loco_test::message_text(m);
     gst_message_unref(m);
   }
   return said;
@@ -119,7 +105,7 @@ TEST(BgSubErrors, ScaleTooSmallForTheFramesIsRefusedAtNegotiation)
                                              GstMessageType(GST_MESSAGE_ERROR | GST_MESSAGE_EOS));
   ASSERT_NE(m, nullptr) << "neither an error nor EOS";
   ASSERT_EQ(GST_MESSAGE_TYPE(m), GST_MESSAGE_ERROR) << "the stream ran to its end";
-  const std::string said = text_of(m);
+  const std::string said = loco_test::message_text(m);
   EXPECT_EQ(std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(m))).rfind("bgsub", 0), 0u) << said;
   EXPECT_NE(said.find("bgsub scale=0.05 is too small for 320x240 frames"), std::string::npos)
       << said;

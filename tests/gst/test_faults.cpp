@@ -5,6 +5,7 @@
 // change of each element, pausing with frames held and a downstream error while they are. Each must
 // give correct output or a clear error, never a crash or a hang.
 #include "../common/test_data.hpp"
+#include "loco_test_utils.hpp"
 #include <gst/app/gstappsink.h>
 #include <gst/check/gstharness.h>
 #include <gst/gst.h>
@@ -95,28 +96,13 @@ fs::path scene()
   return dir;
 }
 
-// The error or warning text of a message, "message | debug".
-std::string text_of(GstMessage *m)
-{
-  GError *err = nullptr;
-  gchar *debug = nullptr;
-  if (GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR)
-    gst_message_parse_error(m, &err, &debug);
-  else
-    gst_message_parse_warning(m, &err, &debug);
-  std::string s = std::string(err ? err->message : "") + " | " + (debug ? debug : "");
-  g_clear_error(&err);
-  g_free(debug);
-  return s;
-}
-
 // The first error on a bus, popped ("" when none).
 std::string take_error(GstBus *bus)
 {
   std::string first;
   while (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_ERROR)) {
     if (first.empty())
-      first = text_of(m);
+      first = loco_test::message_text(m);
     gst_message_unref(m);
   }
   return first;
@@ -426,7 +412,7 @@ TEST(Faults, StoppedBeforeEosLeavesNoOfflineFileAndSaysSo)
   gst_element_set_state(h->element, GST_STATE_NULL);
   std::string warning;
   while (GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_WARNING)) {
-    const std::string w = text_of(m);
+    const std::string w = loco_test::message_text(m);
     if (w.find("stopped before EOS") != std::string::npos)
       warning = w;
     gst_message_unref(m);
@@ -596,7 +582,7 @@ TEST(Faults, ADownstreamErrorWhileFramesAreHeld)
   ASSERT_NE(m, nullptr) << "neither an error nor EOS within 60 s";
   ASSERT_EQ(GST_MESSAGE_TYPE(m), GST_MESSAGE_ERROR);
   EXPECT_EQ(std::string(GST_OBJECT_NAME(GST_MESSAGE_SRC(m))).rfind("identity", 0), 0u)
-      << text_of(m);
+      << loco_test::message_text(m);
   gst_message_unref(m);
   const auto t0 = std::chrono::steady_clock::now();
   EXPECT_EQ(gst_element_set_state(p.pipe, GST_STATE_NULL), GST_STATE_CHANGE_SUCCESS);

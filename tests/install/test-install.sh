@@ -73,6 +73,19 @@ grep -q "=> $lib/libgstlocomotion-1.0.so" "$work/ldd.txt" ||
 
 # The scene's people: the clips installed with the plugin.
 LOCOMOTION_MOCAP_PATH="$share/gst-locomotion/mocap" "$root/bin/locomotion-scene" render "$scene" -o "$work/scene" > /dev/null
+# A plugin installed into a destdir does not find its model where its prefix says (nor in the
+# build machine's source tree): it says so, and GST_LOCOMOTION_DATADIR points it there.
+# (Unless this machine has an install at the prefix itself.)
+case $datadir in /*) at_prefix="$datadir" ;; *) at_prefix="$prefix/$datadir" ;; esac
+if [ ! -e "$at_prefix/gst-locomotion/locomotion-model.json" ]; then
+  if "$work/loco-print" "$work/scene/video.avi" "$work/scene/camera.yml" > /dev/null 2> "$work/nomodel.err"; then
+    fail "the staged plugin found a default model outside its install"
+  fi
+  grep -q "default locomotion model is missing" "$work/nomodel.err" ||
+    { tail "$work/nomodel.err"; fail "no clear error for the missing model"; }
+  echo "the staged plugin says its default model is missing until GST_LOCOMOTION_DATADIR is set"
+fi
+export GST_LOCOMOTION_DATADIR="$share/gst-locomotion"
 "$work/loco-print" "$work/scene/video.avi" "$work/scene/camera.yml" > "$work/print.txt" 2> "$work/print.err" ||
   { tail "$work/print.err"; fail "loco-print failed"; }
 frames=$(wc -l < "$work/scene/truth.jsonl")
