@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 #include "locomotion/synth_scene.hpp"
 
 #include <nlohmann/json.hpp>

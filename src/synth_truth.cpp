@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 #include "locomotion/synth_truth.hpp"
 
 #include "locomotion/track_json.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Ground truth of generated scenes: one JSON Lines record per frame, the schema of the decoder's
 // output (design.md "Outputs") plus phi, joints2d and visible.
 #pragma once

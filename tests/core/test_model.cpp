@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // The locomotion model: rotation averaging, the committed default model's physics, its file
 // format and errors, and that it rebuilds from the shipped CMU clips (data/mocap/cmu).
 #include "locomotion/model.hpp"

@@ -1,3 +1,4 @@
+// SPDX-License-Identifier: LGPL-2.1-or-later
 // Scene generator: scene files, motion from mocap, rendering and ground truth, checked against
 // geometry (camera projection) and the physics of gait (phase origin, feet on the ground).
 #include "locomotion/cycles.hpp"
