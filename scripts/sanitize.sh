@@ -6,7 +6,7 @@
 # libraries' own leaks suppressed (tests/sanitizers/lsan.supp, each entry says why), undefined
 # behaviour fatal. Extra arguments go to meson test (e.g. a test's name).
 # Not yet a step of .ci/run: the whole suite has not been seen clean under it (see issue 15's
-# note); the core parsers' tests and fuzz-regressions have.
+# note): the core tests, fuzz-regressions and gst-metas, gst-bgsub, gst-errors have.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # The Debian packages are scripts/setup.sh's (gcc's libasan8 and libubsan1 come with g++).
@@ -26,7 +26,9 @@ meson compile -C "$build" -j "${SANITIZE_BUILD_JOBS:-2}" >"$build/compile.log" 2
 echo "sanitize: the ASan + UBSan build took $((SECONDS - start)) s"
 
 supp="$PWD/tests/sanitizers"
-export ASAN_OPTIONS="detect_leaks=1"
+# Full stacks at each malloc: GLib and GStreamer have no frame pointers, so the fast unwinder
+# stops inside them and suppressions by caller cannot match.
+export ASAN_OPTIONS="detect_leaks=1:fast_unwind_on_malloc=0"
 export LSAN_OPTIONS="suppressions=$supp/lsan.supp:print_suppressions=0"
 export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 # GStreamer scans plugins in a helper (gst-plugin-scanner) that is not built with ASan and so
