@@ -151,6 +151,28 @@ std::string take_pipeline_error(GstElement *pipeline)
   return error;
 }
 
+GstLocoTrack walker_track(int i)
+{
+  GstLocoTrack t{};
+  t.tracking_id = 7;
+  t.status = GST_LOCO_TRACK_CONFIRMED;
+  t.x = 100 + i;
+  t.y = 60;
+  t.w = 30;
+  t.h = 90;
+  t.foot_x = t.x + 15;
+  t.foot_y = 150;
+  t.head_x = t.foot_x;
+  t.head_y = 60;
+  t.ground_x = -1.0f + 1.4f * i / 25;
+  t.ground_y = 8;
+  t.height = 1.75f;
+  t.vx = 1.4f;
+  t.speed = 1.4f;
+  t.confidence = 1;
+  return t;
+}
+
 std::string message_text(GstMessage *m)
 {
   GError *err = nullptr;

@@ -60,4 +60,8 @@ std::string take_pipeline_error(GstElement *pipeline);
 // The text of an error or warning message: "message | debug".
 std::string message_text(GstMessage *m);
 
+// Track 7 in frame i (25 fps) as humantrack leaves it: one person walking along +X at 1.4 m/s, 8 m
+// in front of the default camera, confirmed, in a 320 x 240 frame.
+GstLocoTrack walker_track(int i);
+
 } // namespace loco_test

@@ -314,23 +314,7 @@ GstBuffer *tracked_frame(int i)
   gst_buffer_memset(buf, 0, 90, 320 * 240);
   GST_BUFFER_PTS(buf) = gst_util_uint64_scale(i, GST_SECOND, 25);
   GST_BUFFER_DURATION(buf) = GST_SECOND / 25;
-  GstLocoTrack t{};
-  t.tracking_id = 7;
-  t.status = GST_LOCO_TRACK_CONFIRMED;
-  t.x = 100 + i;
-  t.y = 60;
-  t.w = 30;
-  t.h = 90;
-  t.foot_x = t.x + 15;
-  t.foot_y = 150;
-  t.head_x = t.foot_x;
-  t.head_y = 60;
-  t.ground_x = -1.0f + 1.4f * i / 25;
-  t.ground_y = 8;
-  t.height = 1.75f;
-  t.vx = 1.4f;
-  t.speed = 1.4f;
-  t.confidence = 1;
+  const GstLocoTrack t = loco_test::walker_track(i);
   gst_buffer_add_loco_track_meta(buf, &t, 1);
   return buf;
 }

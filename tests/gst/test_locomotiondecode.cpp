@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: LGPL-2.1-or-later
 // locomotiondecode in a GstHarness: fixed-lag holding, the latency query, EOS and flush, outputs
 // and their errors, and what it does without upstream metas.
+#include "loco_test_utils.hpp"
 #include <gst/check/gstharness.h>
 #include <gst/gst.h>
 #include <gst/locomotion/locomotion.h>
@@ -49,24 +50,9 @@ GstBuffer *frame(int i, bool with_track = true, bool lost = false)
   GST_BUFFER_PTS(buf) = gst_util_uint64_scale(i, GST_SECOND, 25);
   GST_BUFFER_DURATION(buf) = GST_SECOND / 25;
   if (with_track) {
-    GstLocoTrack t{};
-    t.tracking_id = 7;
-    t.status = lost ? GST_LOCO_TRACK_LOST : GST_LOCO_TRACK_CONFIRMED;
-    t.x = 100 + i;
-    t.y = 60;
-    t.w = 30;
-    t.h = 90;
-    t.foot_x = t.x + 15;
-    t.foot_y = 150;
-    t.head_x = t.foot_x;
-    t.head_y = 60;
-    t.ground_x = -1.0f + 1.4f * i / 25;
-    t.ground_y = 8;
-    t.height = 1.75f;
-    t.vx = 1.4f;
-    t.speed = 1.4f;
-    t.heading = 0;
-    t.confidence = 1;
+    GstLocoTrack t = loco_test::walker_track(i);
+    if (lost)
+      t.status = GST_LOCO_TRACK_LOST;
     gst_buffer_add_loco_track_meta(buf, &t, 1);
   }
   return buf;
