@@ -19,3 +19,12 @@ executable('locomotion-decode-score', 'decode-score.cpp',
 # Tracking and walk/stand accuracy on real footage with box truth (bench/real-bench.sh runs it).
 executable('locomotion-real-score', 'real-score.cpp',
   dependencies : [locomotion_core_dep])
+
+# Soak: an hour of looped video through the whole chain, resident memory every minute
+# (bench/soak-bench.sh runs it).
+executable('locomotion-soak', 'soak.cpp',
+  dependencies : [gst_dep, gstapp_dep])
+
+# Load: per-frame time of the whole chain on a crowd of 50 people (bench/crowd-bench.sh runs it).
+executable('locomotion-crowd', 'crowd.cpp',
+  dependencies : [gst_dep, gstlocomotion_meta_dep])
