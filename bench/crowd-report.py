@@ -9,8 +9,8 @@
 # People: the truth's count per frame is the people in the picture (visible > 0) and those at
 # least half seen (visible >= 0.5); tracked is humantrack's confirmed tracks measured in that
 # frame (lost ones, whose box is a prediction, apart), decoded the states locomotiondecode gave
-# it. Frames of the first second are left out of the people figures (the background model and
-# the tracks' confirmation start up).
+# it, blobs the foreground regions bgsub found. Frames of the first second are left out of the
+# people figures (the background model and the tracks' confirmation start up).
 #
 # Usage: crowd-report.py TIMES.tsv TRUTH.jsonl OUT.json SCENE FPS STALL_MS
 import json
@@ -99,6 +99,7 @@ def main():
                         "max": int(max(conf)), "mean": round(statistics.mean(conf), 2)},
             "lost": {"median": statistics.median(lost), "max": int(max(lost))},
             "tentative": {"median": statistics.median([rows[i]["tentative"] for i in frames])},
+            "blobs": {"median": statistics.median([rows[i]["blobs"] for i in frames])},
             "decoded": {"median": statistics.median(states), "max": int(max(states))},
             "tracked_over_truth": round(sum(conf) / sum(truth), 3),
             "decoded_over_truth": round(sum(states) / sum(truth), 3),
@@ -137,13 +138,13 @@ def main():
         print("People per frame (frames %d-%d): truth in view %d-%d (median %g; at least half "
               "seen: median %g), tracked (confirmed, measured) median %g (%d-%d), mean %.1f = "
               "%.0f %% of the truth; lost median %g, tentative median %g; decoded median %g; %d of %d "
-              "frames with everyone tracked" % (
+              "frames with everyone tracked; bgsub's blobs median %g" % (
                   skip, n - 1, p["truth_in_view"]["min"], p["truth_in_view"]["max"],
                   p["truth_in_view"]["median"], p["truth_half_seen"]["median"],
                   p["tracked"]["median"], p["tracked"]["min"], p["tracked"]["max"],
                   p["tracked"]["mean"], 100 * p["tracked_over_truth"], p["lost"]["median"],
                   p["tentative"]["median"], p["decoded"]["median"],
-                  p["frames_all_tracked"], p["frames"]))
+                  p["frames_all_tracked"], p["frames"], p["blobs"]["median"]))
     print("Peak resident memory: %.1f MB" % result["peak_rss_mb"])
     with open(out_path, "w") as f:
         json.dump(result, f, indent=1)

@@ -14,8 +14,8 @@
 //   decode_ms  locomotiondecode's sink pad (n) -> the end of the push (with skeletonoverlay)
 // each as wall time (KEY_ms) and as the process's CPU time (KEY_cpu_ms: all threads, the measure
 // that a shared machine disturbs least; above the wall time where motionflow runs in parallel),
-// and per frame leaving the chain (in order, so frame n): humantrack's tracks on it by status,
-// the decoded states, and the resident memory (VmRSS) then. One TSV row per frame, to TIMES.tsv.
+// and per frame leaving the chain (in order, so frame n): bgsub's blobs, humantrack's tracks by
+// status, the decoded states, and the resident memory (VmRSS) then. One TSV row per frame, to TIMES.tsv.
 // A watchdog ends the run as stalled if no frame enters or leaves the chain (and no EOS reaches
 // bgsub) for STALL_S seconds (default 120).
 // Usage: locomotion-crowd VIDEO CAMERA JSONL TIMES.tsv [STALL_S]
@@ -58,7 +58,7 @@ enum Stage { kDecoder, kBgsub, kHumantrack, kMotionflow, kDecode, kStages };
 const char *const kStageElements[kStages] = {"dec", "bg", "ht", "mf", "ld"};
 
 struct OutFrame {
-  int tentative = 0, confirmed = 0, lost = 0, states = 0;
+  int blobs = 0, tentative = 0, confirmed = 0, lost = 0, states = 0;
   long rss_kb = -1;
 };
 
@@ -119,6 +119,8 @@ GstPadProbeReturn on_out(GstPad *, GstPadProbeInfo *info, gpointer data)
   }
   GstBuffer *buf = GST_PAD_PROBE_INFO_BUFFER(info);
   OutFrame f;
+  if (const GstLocoMaskMeta *mask = gst_buffer_get_loco_mask_meta(buf))
+    f.blobs = int(mask->n_blobs);
   if (const GstLocoTrackMeta *tracks = gst_buffer_get_loco_track_meta(buf))
     for (guint i = 0; i < tracks->n_tracks; i++)
       switch (tracks->tracks[i].status) {
@@ -233,7 +235,7 @@ int main(int argc, char **argv)
   std::fprintf(f, "frame");
   for (const char *k : {"chain", "source", "bgsub", "humantrack", "motionflow", "decode"})
     std::fprintf(f, "\t%s_ms\t%s_cpu_ms", k, k);
-  std::fprintf(f, "\ttentative\tconfirmed\tlost\tstates\trss_kb\n");
+  std::fprintf(f, "\tblobs\ttentative\tconfirmed\tlost\tstates\trss_kb\n");
   const size_t frames = crowd.stamps[kBgsub].size();
   for (size_t n = 0; n < frames; ++n) {
     std::fprintf(f, "%zu", n);
@@ -255,9 +257,9 @@ int main(int argc, char **argv)
         const double a = at[clock][span[0]], b = at[clock][span[1]];
         std::fprintf(f, "\t%.3f", a >= 0 && b >= 0 ? (b - a) * 1e3 : -1.0);
       }
-    const OutFrame o = n < crowd.out.size() ? crowd.out[n] : OutFrame{-1, -1, -1, -1, -1};
-    std::fprintf(f, "\t%d\t%d\t%d\t%d\t%ld\n", o.tentative, o.confirmed, o.lost, o.states,
-                 o.rss_kb);
+    const OutFrame o = n < crowd.out.size() ? crowd.out[n] : OutFrame{-1, -1, -1, -1, -1, -1};
+    std::fprintf(f, "\t%d\t%d\t%d\t%d\t%d\t%ld\n", o.blobs, o.tentative, o.confirmed, o.lost,
+                 o.states, o.rss_kb);
   }
   std::fprintf(f,
                "# frames_in=%zu frames_out=%zu wall_s=%.3f eos_flush_ms=%.3f vmhwm_kb=%ld "
