@@ -122,6 +122,15 @@ gpointer run_sampler(gpointer data)
   return nullptr;
 }
 
+// An error anywhere in the chain ends the appsrc's stream, so that a push blocked on its full
+// queue (the chain's streaming thread stopped) returns instead of waiting for ever.
+GstBusSyncReply on_chain_message(GstBus *, GstMessage *msg, gpointer in)
+{
+  if (GST_MESSAGE_TYPE(msg) == GST_MESSAGE_ERROR)
+    gst_app_src_end_of_stream(GST_APP_SRC(in));
+  return GST_BUS_PASS;
+}
+
 // The first error message on a bus, or nullptr.
 GstMessage *pop_error(GstBus *bus, GstClockTime timeout)
 {
@@ -202,6 +211,7 @@ int main(int argc, char **argv)
   gst_object_unref(sink_pad);
   GstBus *source_bus = gst_element_get_bus(source);
   GstBus *chain_bus = gst_element_get_bus(chain);
+  gst_bus_set_sync_handler(chain_bus, on_chain_message, in, nullptr);
 
   gst_element_set_state(source, GST_STATE_PLAYING);
   gst_element_set_state(chain, GST_STATE_PLAYING);
@@ -217,14 +227,19 @@ int main(int argc, char **argv)
   bool caps_set = false;
   GstMessage *msg = nullptr;
   while (pushed < total) {
-    GstSample *sample = gst_app_sink_pull_sample(out);
+    // Waits in steps, so that an error of the source (which brings no EOS) is seen.
+    GstSample *sample = gst_app_sink_try_pull_sample(out, 100 * GST_MSECOND);
+    if ((msg = pop_error(source_bus, 0))) {
+      print_error("source", msg);
+      status = 1;
+      if (sample)
+        gst_sample_unref(sample);
+      break;
+    }
+    if (!sample && !gst_app_sink_is_eos(out))
+      continue;
     if (!sample) {
-      // The end of the video (or an error): back to its start, the stream goes on.
-      if ((msg = pop_error(source_bus, 0))) {
-        print_error("source", msg);
-        status = 1;
-        break;
-      }
+      // The end of the video: back to its start, the stream goes on.
       if (loop_frames == 0) {
         std::fprintf(stderr, "soak: the video gave no frame\n");
         status = 1;
