@@ -18,7 +18,8 @@
 #   OUT_DIR    samples.tsv, states.jsonl, soak.log, soak.json (default: BUILD_DIR/bench-soak)
 # Environment: SOAK_MINUTES (60, minutes of stream time), SOAK_VIDEO, SOAK_CAMERA and
 # SOAK_FRAMERATE (another looped input: a video decodebin reads, its camera file and true rate
-# N/D), SOAK_WARMUP (5) and SOAK_WINDOW (5) minutes for the verdict, SOAK_WALL_SAMPLE_S (60).
+# N/D; e.g. a scene rendered with build/tools/locomotion-scene, its video.avi, camera.yml and
+# 25/1), SOAK_WARMUP (5) and SOAK_WINDOW (5) minutes for the verdict, SOAK_WALL_SAMPLE_S (60).
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 source_dir=$(dirname "$here")
@@ -44,8 +45,11 @@ app="$build/bench/locomotion-soak"
 command -v python3 >/dev/null 2>&1 || fail "python3 not found"
 mkdir -p "$out"
 rm -f "$out/states.jsonl"
+# The input's name in the report: a rendered scene's video.avi by its folder's.
+label=$(basename "$video")
+[ "$label" != video.avi ] || label=$(basename "$(dirname "$video")")
 
-echo "soak-bench.sh: $minutes min of $(basename "$video") at $rate looped through the chain," \
+echo "soak-bench.sh: $minutes min of $label at $rate looped through the chain," \
   "$(date -u '+%H:%M UTC'), $(nproc) cores, load $(cut -d ' ' -f 1-3 /proc/loadavg)" >&2
 status=0
 GST_PLUGIN_PATH="$build/gst${GST_PLUGIN_PATH:+:$GST_PLUGIN_PATH}" \
@@ -55,6 +59,6 @@ grep '^soak:' "$out/soak.log" | tail -n 1 >&2
 [ "$status" -eq 0 ] || { tail -n 20 "$out/soak.log" >&2; echo "soak-bench.sh: the run failed" \
   "(status $status; $out/soak.log)" >&2; }
 python3 "$here/soak-report.py" "$out/samples.tsv" "$out/states.jsonl" "$out/soak.json" \
-  "$(basename "$video")" "$rate" "$warmup" "$window" || status=1
+  "$label" "$rate" "$warmup" "$window" || status=1
 echo "soak-bench.sh: $out/soak.json" >&2
 exit "$status"
