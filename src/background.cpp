@@ -5,11 +5,350 @@
 #include <opencv2/video.hpp>
 
 #include <algorithm>
+#include <cfloat>
 #include <cmath>
 #include <stdexcept>
 
 namespace locomotion
 {
+
+namespace
+{
+
+// OpenCV's MOG2 defaults (modules/video/src/bgfg_gaussmix2.cpp), which the subtractor keeps.
+constexpr int kMixtures = 5;
+constexpr float kBackgroundRatio = 0.9f;        // TB: weight of the modes that make the background
+constexpr float kVarThresholdGen = 3.0f * 3.0f; // Tg: squared distance that joins a mode
+constexpr float kVarInit = 15.0f, kVarMin = 4.0f, kVarMax = 5 * kVarInit;
+constexpr float kComplexityReduction = 0.05f; // CT
+constexpr unsigned char kShadowValue = 127;
+
+struct Gauss {
+  float weight, variance;
+};
+
+// Whether data is a darker copy of one of the background modes (Prati et al., PAMI 2003).
+template <int CN>
+bool is_shadow(const float *data, int nmodes, const Gauss *g, const float *mean,
+               const Mog2Model::Step &s)
+{
+  float total = 0;
+  for (int m = 0; m < nmodes; ++m, mean += CN) {
+    float num = 0.0f, den = 0.0f;
+    for (int c = 0; c < CN; ++c) {
+      num += data[c] * mean[c];
+      den += mean[c] * mean[c];
+    }
+    if (den == 0)
+      return false;
+    if (num <= den && num >= s.tau * den) {
+      const float a = num / den;
+      float dist2a = 0.0f;
+      for (int c = 0; c < CN; ++c) {
+        const float d = a * mean[c] - data[c];
+        dist2a += d * d;
+      }
+      if (dist2a < s.tb * g[m].variance * a * a)
+        return true;
+    }
+    total += g[m].weight;
+    if (total > s.big_tb)
+      return false;
+  }
+  return false;
+}
+
+// One pixel's update and classification, in OpenCV's order of operations (so in its rounding):
+// the modes in order of weight, the first that fits learns, weights decay and renormalise, and a
+// new mode replaces the weakest when none fits. Returns the mask value when asked, else 0.
+#if defined(__GNUC__)
+#define LOCO_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define LOCO_ALWAYS_INLINE inline
+#endif
+
+template <int CN>
+LOCO_ALWAYS_INLINE unsigned char update_pixel(const float *data, Gauss *g, float *mean,
+                                              unsigned char &used, const Mog2Model::Step &s,
+                                              bool want_mask)
+{
+  bool background = false, fits = false;
+  int nmodes = used;
+  float total = 0.f;
+  float *mean_m = mean;
+  float diff[CN];
+  for (int mode = 0; mode < nmodes; ++mode, mean_m += CN) {
+    float weight = s.alpha1 * g[mode].weight + s.prune;
+    int swaps = 0;
+    if (!fits) {
+      const float var = g[mode].variance;
+      float dist2 = 0.f;
+      for (int c = 0; c < CN; ++c) {
+        diff[c] = mean_m[c] - data[c];
+        dist2 += diff[c] * diff[c];
+      }
+      if (total < s.big_tb && dist2 < s.tb * var)
+        background = true;
+      if (dist2 < s.tg * var) {
+        fits = true;
+        weight += s.alpha;
+        const float k = s.alpha / weight;
+        for (int c = 0; c < CN; ++c)
+          mean_m[c] -= k * diff[c];
+        float varnew = var + k * (dist2 - var);
+        varnew = varnew < s.var_min ? s.var_min : varnew; // OpenCV's MAX and MIN, NaN alike
+        varnew = varnew > s.var_max ? s.var_max : varnew;
+        g[mode].variance = varnew;
+        // Up past the modes it now outweighs (or equals).
+        for (int i = mode; i > 0; --i) {
+          if (weight < g[i - 1].weight)
+            break;
+          ++swaps;
+          std::swap(g[i], g[i - 1]);
+          for (int c = 0; c < CN; ++c)
+            std::swap(mean[i * CN + c], mean[(i - 1) * CN + c]);
+        }
+      }
+    }
+    if (weight < -s.prune) {
+      weight = 0.0f;
+      --nmodes;
+    }
+    g[mode - swaps].weight = weight;
+    total += weight;
+  }
+  float inv = 0.f;
+  if (std::abs(total) > FLT_EPSILON)
+    inv = 1.f / total;
+  for (int mode = 0; mode < nmodes; ++mode)
+    g[mode].weight *= inv;
+  if (!fits && s.alpha > 0.f) {
+    const int mode = nmodes == kMixtures ? kMixtures - 1 : nmodes++;
+    if (nmodes == 1) {
+      g[mode].weight = 1.f;
+    } else {
+      g[mode].weight = s.alpha;
+      for (int i = 0; i < nmodes - 1; ++i)
+        g[i].weight *= s.alpha1;
+    }
+    for (int c = 0; c < CN; ++c)
+      mean[mode * CN + c] = data[c];
+    g[mode].variance = s.var_init;
+    for (int i = nmodes - 1; i > 0; --i) {
+      if (s.alpha < g[i - 1].weight)
+        break;
+      std::swap(g[i], g[i - 1]);
+      for (int c = 0; c < CN; ++c)
+        std::swap(mean[i * CN + c], mean[(i - 1) * CN + c]);
+    }
+  }
+  used = static_cast<unsigned char>(nmodes);
+  if (!want_mask)
+    return 0;
+  return background                                             ? kMaskBackground
+         : s.shadows && is_shadow<CN>(data, nmodes, g, mean, s) ? kShadowValue
+                                                                : kMaskForeground;
+}
+
+// What a learning-free pass (rate 0) does to a pixel it does not need the class of. It leaves
+// weights, means and variances as they are except that it renormalises the weights, and, where
+// the weights are not strictly decreasing and positive, it may swap a fitting mode with an equal
+// one above it, or (a fitting mode of weight 0) turn its mean to NaN: that rare case takes the
+// full update.
+template <int CN>
+void settle_pixel(const float *data, Gauss *g, float *mean, unsigned char &used,
+                  const Mog2Model::Step &still)
+{
+  const int nmodes = used;
+  float total = 0.f;
+  for (int m = 0; m < nmodes; ++m) {
+    if (!(g[m].weight > 0) || (m > 0 && !(g[m].weight < g[m - 1].weight))) {
+      update_pixel<CN>(data, g, mean, used, still, false);
+      return;
+    }
+    total += g[m].weight;
+  }
+  if (nmodes == 0)
+    return;
+  const float inv = std::abs(total) > FLT_EPSILON ? 1.f / total : 0.f;
+  if (inv != 1.f)
+    for (int m = 0; m < nmodes; ++m)
+      g[m].weight *= inv;
+}
+
+} // namespace
+
+Mog2Model::Mog2Model(int history, double var_threshold, bool detect_shadows,
+                     double shadow_threshold)
+    : history_(history > 0 ? history : 500),
+      var_threshold_(var_threshold > 0 ? float(var_threshold) : 16.0f),
+      detect_shadows_(detect_shadows), tau_(float(shadow_threshold))
+{
+}
+
+void Mog2Model::initialize(cv::Size size, int type)
+{
+  const size_t pixels = size_t(size.area());
+  const int channels = CV_MAT_CN(type);
+  if (size != size_ || type != type_) {
+    gauss_.assign(pixels * kMixtures * 2, 0.f);
+    means_.assign(pixels * kMixtures * size_t(channels), 0.f);
+  }
+  modes_.assign(pixels, 0); // no mode in use: the rest is never read before it is written
+  size_ = size;
+  type_ = type;
+  frames_ = 0;
+}
+
+Mog2Model::Step Mog2Model::begin(const cv::Mat &frame, double learning_rate)
+{
+  if (frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3))
+    throw std::invalid_argument("MOG2 needs an 8-bit gray or BGR frame");
+  if (frames_ == 0 || learning_rate >= 1 || frame.size() != size_ || frame.type() != type_)
+    initialize(frame.size(), frame.type());
+  ++frames_;
+  const double rate = learning_rate >= 0 && frames_ > 1
+                          ? learning_rate
+                          : 1. / double(std::min(2 * frames_, long(history_)));
+  Step s;
+  s.alpha = float(rate);
+  s.alpha1 = 1.f - s.alpha;
+  s.prune = float(-rate * double(kComplexityReduction));
+  s.tb = var_threshold_;
+  s.big_tb = kBackgroundRatio;
+  s.tg = kVarThresholdGen;
+  s.var_init = kVarInit;
+  s.var_min = std::min(kVarMin, kVarMax);
+  s.var_max = std::max(kVarMin, kVarMax);
+  s.tau = tau_;
+  s.shadows = detect_shadows_;
+  return s;
+}
+
+template <int CN>
+void Mog2Model::run(const cv::Mat &frame, const cv::Mat *background,
+                    const std::vector<cv::Rect> *held, const Step &learn, const Step *still,
+                    cv::Mat &mask)
+{
+  // learn.alpha < 0 marks a pass that only classifies the held pixels (no learning).
+  const bool learning = learn.alpha >= 0;
+  const int cols = frame.cols;
+  cv::parallel_for_(
+      cv::Range(0, frame.rows),
+      [&](const cv::Range &range) {
+        float px[CN];
+        for (int y = range.start; y < range.end; ++y) {
+          const unsigned char *f = frame.ptr<unsigned char>(y);
+          unsigned char *out = mask.ptr<unsigned char>(y);
+          const size_t first = size_t(y) * size_t(cols);
+          Gauss *g = reinterpret_cast<Gauss *>(&gauss_[first * kMixtures * 2]);
+          float *mean = &means_[first * kMixtures * CN];
+          unsigned char *used = &modes_[first];
+          if (!held) { // the plain pass
+            for (int x = 0; x < cols; ++x, g += kMixtures, mean += kMixtures * CN) {
+              for (int c = 0; c < CN; ++c)
+                px[c] = float(f[x * CN + c]);
+              out[x] = update_pixel<CN>(px, g, mean, used[x], learn, true);
+            }
+            continue;
+          }
+          const unsigned char *b = background->ptr<unsigned char>(y);
+          const unsigned char *h = &held_map_[first];
+          for (int x = 0; x < cols; ++x, g += kMixtures, mean += kMixtures * CN) {
+            const bool is_held = h[x] != 0;
+            if (still) {
+              for (int c = 0; c < CN; ++c)
+                px[c] = float(f[x * CN + c]);
+              if (is_held)
+                out[x] = update_pixel<CN>(px, g, mean, used[x], *still, true);
+              else if (learning)
+                settle_pixel<CN>(px, g, mean, used[x], *still);
+            }
+            if (!learning)
+              continue;
+            const unsigned char *src = is_held ? b + x * CN : f + x * CN;
+            for (int c = 0; c < CN; ++c)
+              px[c] = float(src[c]);
+            const unsigned char v = update_pixel<CN>(px, g, mean, used[x], learn, !is_held);
+            if (!is_held)
+              out[x] = v;
+          }
+        }
+      },
+      double(frame.total()) / double(1 << 16));
+}
+
+void Mog2Model::apply(const cv::Mat &frame, cv::Mat &mask, double learning_rate)
+{
+  const Step learn = begin(frame, learning_rate);
+  mask.create(frame.size(), CV_8U);
+  if (frame.channels() == 3)
+    run<3>(frame, nullptr, nullptr, learn, nullptr, mask);
+  else
+    run<1>(frame, nullptr, nullptr, learn, nullptr, mask);
+}
+
+void Mog2Model::apply_held(const cv::Mat &frame, const cv::Mat &background,
+                           const std::vector<cv::Rect> &held, cv::Mat &mask, double learning_rate)
+{
+  if (frames_ == 0 || frame.size() != size_ || frame.type() != type_)
+    throw std::invalid_argument("MOG2 held apply before the model has seen such a frame");
+  if (background.size() != frame.size() || background.type() != frame.type())
+    throw std::invalid_argument("MOG2 held apply needs a background like the frame");
+  held_map_.assign(size_t(frame.total()), 0);
+  const cv::Rect whole(0, 0, frame.cols, frame.rows);
+  for (const cv::Rect &r0 : held) {
+    const cv::Rect r = r0 & whole;
+    for (int y = r.y; y < r.y + r.height; ++y)
+      std::fill_n(&held_map_[size_t(y) * size_t(frame.cols) + size_t(r.x)], r.width, 1);
+  }
+  mask.create(frame.size(), CV_8U);
+  const Step still = begin(frame, 0.0);
+  auto pass = [&](const Step &learn, const Step *zero) {
+    if (frame.channels() == 3)
+      run<3>(frame, &background, &held, learn, zero, mask);
+    else
+      run<1>(frame, &background, &held, learn, zero, mask);
+  };
+  if (learning_rate >= 1) {
+    // The learning pass restarts the model: classify the held pixels first, then learn.
+    Step none = still;
+    none.alpha = -1;
+    pass(none, &still);
+    pass(begin(frame, learning_rate), nullptr);
+    return;
+  }
+  pass(begin(frame, learning_rate), &still);
+}
+
+void Mog2Model::background_image(cv::Mat &out) const
+{
+  if (type_ < 0)
+    throw std::logic_error("MOG2 background image before any frame");
+  out.create(size_, type_);
+  const int channels = CV_MAT_CN(type_);
+  for (int y = 0; y < size_.height; ++y) {
+    unsigned char *o = out.ptr<unsigned char>(y);
+    for (int x = 0; x < size_.width; ++x) {
+      const size_t i = size_t(y) * size_t(size_.width) + size_t(x);
+      const Gauss *g = reinterpret_cast<const Gauss *>(&gauss_[i * kMixtures * 2]);
+      const float *mean = &means_[i * kMixtures * size_t(channels)];
+      float acc[3] = {0.f, 0.f, 0.f}, total = 0.f;
+      for (int m = 0; m < modes_[i]; ++m) {
+        for (int c = 0; c < channels; ++c)
+          acc[c] += g[m].weight * mean[m * channels + c];
+        total += g[m].weight;
+        if (total > kBackgroundRatio)
+          break;
+      }
+      float inv = 0.f;
+      if (std::abs(total) > FLT_EPSILON)
+        inv = 1.f / total;
+      for (int c = 0; c < channels; ++c)
+        o[x * channels + c] = cv::saturate_cast<unsigned char>(acc[c] * inv);
+    }
+  }
+}
 
 BackgroundSubtractor::BackgroundSubtractor(const BackgroundParams &params) : params_(params)
 {
@@ -49,11 +388,12 @@ void BackgroundSubtractor::set_cleanup(int morph_size, int min_blob_area)
 
 void BackgroundSubtractor::create()
 {
+  model_.release();
+  mog2_.reset();
   if (params_.method == BackgroundMethod::Mog2) {
-    auto mog2 = cv::createBackgroundSubtractorMOG2(params_.history, params_.var_threshold,
-                                                   params_.detect_shadows);
-    mog2->setShadowThreshold(params_.shadow_threshold);
-    model_ = mog2;
+    // OpenCV's MOG2, but with its model in reach (Mog2Model): the held apply needs one pass.
+    mog2_ = std::make_unique<Mog2Model>(params_.history, params_.var_threshold,
+                                        params_.detect_shadows, params_.shadow_threshold);
   } else {
     auto knn = cv::createBackgroundSubtractorKNN(params_.history, params_.var_threshold,
                                                  params_.detect_shadows);
@@ -67,6 +407,7 @@ void BackgroundSubtractor::create()
 void BackgroundSubtractor::reset()
 {
   model_.release();
+  mog2_.reset();
   frames_ = 0;
   background_at_ = -1;
 }
@@ -75,7 +416,10 @@ void BackgroundSubtractor::apply(const cv::Mat &frame, cv::Mat &mask, std::vecto
                                  bool keep_shadows)
 {
   prepare(frame);
-  model_->apply(frame, raw_, params_.learning_rate);
+  if (mog2_)
+    mog2_->apply(frame, raw_, params_.learning_rate);
+  else
+    model_->apply(frame, raw_, params_.learning_rate);
   ++frames_;
   if (tests_shadow_texture())
     restore_textured_shadows(frame);
@@ -100,6 +444,16 @@ void BackgroundSubtractor::apply(const cv::Mat &frame, const std::vector<cv::Rec
   // Learning pass on a copy of the frame whose held pixels show the model's own background: the
   // model learns the frame outside and only re-learns what it already has inside.
   refresh_background();
+  if (mog2_) {
+    // Both passes at once, each pixel's mixture read once; the frame's other pixels are only
+    // renormalised by the learning-free pass, as OpenCV's would.
+    mog2_->apply_held(frame, background_, held_, raw_, effective_learning_rate());
+    ++frames_;
+    if (tests_shadow_texture())
+      restore_textured_shadows(frame);
+    finish(mask, blobs, keep_shadows);
+    return;
+  }
   frame.copyTo(composite_);
   for (const cv::Rect &r : held_)
     background_(r).copyTo(composite_(r));
@@ -119,7 +473,7 @@ void BackgroundSubtractor::prepare(const cv::Mat &frame)
     throw std::invalid_argument("background subtraction needs a non-empty frame");
   if (frame.depth() != CV_8U || (frame.channels() != 1 && frame.channels() != 3))
     throw std::invalid_argument("background subtraction needs an 8-bit gray or BGR frame");
-  if (!model_ || frame.size() != size_ || frame.type() != type_) {
+  if ((!model_ && !mog2_) || frame.size() != size_ || frame.type() != type_) {
     size_ = frame.size();
     type_ = frame.type();
     create();
@@ -138,12 +492,6 @@ double BackgroundSubtractor::effective_learning_rate() const
 
 void BackgroundSubtractor::classify_held(const cv::Mat &frame)
 {
-  if (params_.method == BackgroundMethod::Mog2) {
-    // MOG2 with learning rate 0 changes no mode's weight, mean or variance (at most it swaps its
-    // weakest mode for one of weight 0), so this is its exact learning-free classification.
-    model_->apply(frame, held_raw_, 0.0);
-    return;
-  }
   // KNN cannot classify without learning (learning rate 0 divides by zero in its update
   // schedule, and every call writes samples), so compare with its background image instead.
   held_raw_.create(frame.size(), CV_8U);
@@ -174,7 +522,10 @@ void BackgroundSubtractor::refresh_background()
   if (background_at_ >= 0 && frames_ - background_at_ < kBackgroundRefreshFrames &&
       background_.size() == size_)
     return;
-  model_->getBackgroundImage(background_);
+  if (mog2_)
+    mog2_->background_image(background_);
+  else
+    model_->getBackgroundImage(background_);
   background_at_ = frames_;
 }
 

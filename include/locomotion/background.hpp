@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/video/background_segm.hpp>
 
+#include <memory>
 #include <vector>
 
 namespace locomotion
@@ -51,6 +52,61 @@ struct Blob {
   cv::Rect box;
   int area = 0;
   cv::Point2d centroid;
+};
+
+// Zivkovic's adaptive Gaussian mixture per pixel (ICPR 2004; Zivkovic & van der Heijden, PRL
+// 2006) with OpenCV's MOG2 arithmetic and defaults (modules/video, 4.x): the same masks and
+// background image bit for bit (test_background compares them), kept here so that a pass can
+// classify some pixels without learning and learn others from another image at once.
+// 8-bit frames of 1 or 3 channels.
+class Mog2Model
+{
+public:
+  Mog2Model(int history, double var_threshold, bool detect_shadows, double shadow_threshold);
+
+  // cv::BackgroundSubtractorMOG2::apply: learns frame and writes its mask (0, 127 shadow, 255).
+  // learning_rate < 0: automatic; >= 1 restarts the model first; a new size or type too.
+  void apply(const cv::Mat &frame, cv::Mat &mask, double learning_rate);
+  // Equals apply(frame, held_mask, 0) then apply(composite, mask, learning_rate), where
+  // composite is frame with background (same size and type) pasted into the held rectangles,
+  // and then held_mask copied into mask inside them, in one pass: mask is the learning-free
+  // classification of frame inside the rectangles (clipped to the frame), the learning pass's
+  // outside. The model must have seen a frame of this size and type.
+  void apply_held(const cv::Mat &frame, const cv::Mat &background,
+                  const std::vector<cv::Rect> &held, cv::Mat &mask, double learning_rate);
+  // cv::BackgroundSubtractorMOG2::getBackgroundImage.
+  void background_image(cv::Mat &out) const;
+  // apply calls since the model (re)started, as OpenCV counts them (apply_held counts 2).
+  long frames() const { return frames_; }
+
+  // One pass's constants (OpenCV's names: alphaT, Tb, TB, Tg, ...).
+  struct Step {
+    float alpha, alpha1, prune, tb, big_tb, tg, var_init, var_min, var_max, tau;
+    bool shadows;
+  };
+
+private:
+  void initialize(cv::Size size, int type);
+  // Counts the pass, restarts the model where OpenCV would, and returns the pass's constants.
+  Step begin(const cv::Mat &frame, double learning_rate);
+  template <int CN>
+  void run(const cv::Mat &frame, const cv::Mat *background, const std::vector<cv::Rect> *held,
+           const Step &learn, const Step *still, cv::Mat &mask);
+
+  int history_;
+  float var_threshold_;
+  bool detect_shadows_;
+  float tau_;
+  cv::Size size_;
+  int type_ = -1;
+  long frames_ = 0;
+  // OpenCV's layout: per pixel its nmixtures (weight, variance) pairs; per pixel its nmixtures
+  // channel means; per pixel the modes in use. (One plane per mode index, so that a pixel with
+  // one mode reads 20 bytes, was slower: five streams through memory instead of two.)
+  std::vector<float> gauss_, means_;
+  std::vector<unsigned char> modes_;
+  // Scratch of apply_held: which pixels the rectangles hold.
+  std::vector<unsigned char> held_map_;
 };
 
 // A background model over a stream of same-size BGR or gray frames.
@@ -106,7 +162,8 @@ private:
   void classify_held(const cv::Mat &frame);
 
   BackgroundParams params_;
-  cv::Ptr<cv::BackgroundSubtractor> model_;
+  cv::Ptr<cv::BackgroundSubtractor> model_; // KNN
+  std::unique_ptr<Mog2Model> mog2_;
   cv::Size size_;
   int type_ = -1;
   long frames_ = 0;

@@ -321,3 +321,128 @@ TEST(BackgroundSubtractor, ShadowThresholdSeparatesDarkClothesFromShadow)
   bad.shadow_threshold = 1.0;
   EXPECT_THROW(BackgroundSubtractor{bad}, std::invalid_argument);
 }
+
+namespace
+{
+
+// A scene that exercises every branch of the mixture: noise, squares that come, stop and go, a
+// darker (shadow) copy of the ground, a lighting change that adds modes and prunes old ones, and
+// a frame of saturated pixels.
+cv::Mat mixture_scene_frame(const cv::Mat &bg, int i, cv::RNG &rng)
+{
+  cv::Mat frame = bg.clone();
+  if (i >= 30 && i < 90)
+    frame(cv::Rect(10 + (i - 30) / 2, 20, 20, 24)).setTo(cv::Scalar(20, 200, 30));
+  if (i >= 50)
+    frame(cv::Rect(60, 50, 16, 16)).setTo(cv::Scalar(200, 60, 220)); // stops and stays
+  if (i >= 40 && i < 120) {
+    cv::Mat shade = frame(cv::Rect(30, 60, 30, 12));
+    shade.convertTo(shade, -1, 0.7);
+  }
+  if (i >= 70)
+    frame(cv::Rect(0, 0, frame.cols, 20)) += cv::Scalar(40, 40, 40);
+  if (i == 100)
+    frame(cv::Rect(80, 5, 10, 10)).setTo(cv::Scalar(255, 255, 255));
+  cv::Mat noise(frame.size(), CV_16SC(frame.channels()));
+  rng.fill(noise, cv::RNG::NORMAL, 0, 3);
+  cv::Mat wide;
+  frame.convertTo(wide, CV_16S);
+  wide += noise;
+  wide.convertTo(frame, CV_8U);
+  return frame;
+}
+
+cv::Ptr<cv::BackgroundSubtractorMOG2> opencv_mog2(int history, double var_threshold, bool shadows,
+                                                  double tau)
+{
+  auto m = cv::createBackgroundSubtractorMOG2(history, var_threshold, shadows);
+  m->setShadowThreshold(tau);
+  return m;
+}
+
+// Our mixture against OpenCV's on the scene, frame by frame: masks and background images.
+void expect_same_as_opencv(int channels, const std::function<double(int)> &rate, int history,
+                           bool shadows)
+{
+  cv::Mat bg = make_background({96, 72});
+  if (channels == 1)
+    cv::cvtColor(bg, bg, cv::COLOR_BGR2GRAY);
+  cv::RNG rng(3);
+  Mog2Model ours(history, 16.0, shadows, 0.5);
+  auto theirs = opencv_mog2(history, 16.0, shadows, 0.5);
+  cv::Mat mo, mt, bo, bt;
+  for (int i = 0; i < 160; ++i) {
+    const cv::Mat frame = mixture_scene_frame(bg, i, rng);
+    ours.apply(frame, mo, rate(i));
+    theirs->apply(frame, mt, rate(i));
+    ASSERT_EQ(cv::countNonZero(mo != mt), 0) << "mask, frame " << i;
+    ours.background_image(bo);
+    theirs->getBackgroundImage(bt);
+    ASSERT_EQ(bo.type(), bt.type());
+    ASSERT_EQ(cv::norm(bo, bt, cv::NORM_INF), 0) << "background, frame " << i;
+  }
+}
+
+} // namespace
+
+TEST(Mog2Model, EqualsOpenCvsMog2BitForBit)
+{
+  expect_same_as_opencv(
+      3, [](int) { return -1.0; }, 500, true);
+  expect_same_as_opencv(
+      3, [](int) { return -1.0; }, 20, true); // reaches its history
+  expect_same_as_opencv(
+      3, [](int) { return 0.02; }, 500, true);
+  expect_same_as_opencv(
+      3, [](int i) { return i % 37 == 5 ? 1.0 : -1.0; }, 500, true);
+  expect_same_as_opencv(
+      3, [](int i) { return i % 3 == 0 ? 0.0 : -1.0; }, 500, false);
+  expect_same_as_opencv(
+      1, [](int) { return -1.0; }, 100, true);
+}
+
+// The held apply's one pass against OpenCV's two: learning-free on the frame, then learning on
+// the frame with the background image pasted into the held rectangles.
+TEST(Mog2Model, HeldApplyEqualsTwoOpenCvPasses)
+{
+  for (const double fixed : {-1.0, 0.01, 1.0}) {
+    const cv::Mat bg = make_background({96, 72});
+    cv::RNG rng(9);
+    Mog2Model ours(500, 16.0, true, 0.5);
+    auto theirs = opencv_mog2(500, 16.0, true, 0.5);
+    cv::Mat mo, mt, held_mask, background, composite;
+    long frames = 0;
+    for (int i = 0; i < 150; ++i) {
+      const cv::Mat frame = mixture_scene_frame(bg, i, rng);
+      std::vector<cv::Rect> held;
+      if (i >= 35)
+        held.push_back({8 + (i - 35) / 2, 16, 26, 32}); // follows the first square
+      if (i >= 55)
+        held.push_back({56, 46, 24, 24}); // the one that stays
+      if (i >= 60 && i < 80)
+        held.push_back({-10, 60, 30, 30}); // cut by the border, overlapping nothing
+      const double rate = fixed >= 0 ? fixed : 1.0 / std::min(2.0 * (frames + 1), 500.0);
+      if (held.empty() || i == 0) {
+        ours.apply(frame, mo, fixed);
+        theirs->apply(frame, mt, fixed);
+      } else {
+        ours.background_image(background);
+        ours.apply_held(frame, background, held, mo, rate);
+        theirs->apply(frame, held_mask, 0.0);
+        frame.copyTo(composite);
+        const cv::Rect whole(0, 0, frame.cols, frame.rows);
+        for (const cv::Rect &r : held)
+          background(r & whole).copyTo(composite(r & whole));
+        theirs->apply(composite, mt, rate);
+        for (const cv::Rect &r : held)
+          held_mask(r & whole).copyTo(mt(r & whole));
+      }
+      ++frames;
+      ASSERT_EQ(cv::countNonZero(mo != mt), 0) << "rate " << fixed << ", frame " << i;
+      cv::Mat bt;
+      theirs->getBackgroundImage(bt);
+      ours.background_image(background);
+      ASSERT_EQ(cv::norm(background, bt, cv::NORM_INF), 0) << "rate " << fixed << ", frame " << i;
+    }
+  }
+}
