@@ -6,6 +6,7 @@ gst_test_utils = static_library('loco-test-utils', 'loco_test_utils.cpp',
 
 gst_tests = [
   'bgsub',
+  'concurrency',
   'crash_outputs',
   'decode_pipeline',
   'errors',
