@@ -3,10 +3,12 @@
 # The element tests under ThreadSanitizer (issue 15): gcc's -Db_sanitize=thread build in
 # build-tsan (or $LOCOMOTION_TSAN_BUILD_DIR), the plugin and the gst-* tests only (default:
 # gst-concurrency, eight and two whole chains in one process; name others as arguments, e.g.
-# `scripts/tsan.sh gst-concurrency gst-faults`). GLib and GStreamer are not built with TSan:
-# their locks are futexes TSan cannot see, so tests/sanitizers/tsan-glib-sync.c (preloaded)
-# tells TSan about GStreamer's GMutex/GRecMutex/GCond/g_once calls, and what is left of the
-# libraries' own noise is suppressed by tests/sanitizers/tsan.supp (each entry says why).
+# `scripts/tsan.sh gst-concurrency gst-faults`). GLib, GStreamer and OpenCV are not built with
+# TSan and synchronise in ways it cannot see (futexes, TBB), so a preloaded shim tells TSan
+# about GStreamer's GMutex/GRecMutex/GRWLock/GCond/g_once/GThreadPool calls
+# (tests/sanitizers/tsan-glib-sync.c) and cv::parallel_for_'s fork and join
+# (tsan-opencv-sync.cpp); what is left of the libraries' own noise is suppressed by
+# tests/sanitizers/tsan.supp (each entry says why).
 # Fails when a test fails or TSan reports a race. Not a step of .ci/run: it rests on the shims
 # and suppressions above, fitted to the GLib, GStreamer, OpenCV and TBB of Debian 12.
 set -euo pipefail
