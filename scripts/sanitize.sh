@@ -4,15 +4,20 @@
 # -Db_sanitize=address,undefined build in build-asan (or $LOCOMOTION_ASAN_BUILD_DIR), every
 # `meson test` test, leaks detected (LeakSanitizer at each process's exit) with only the
 # libraries' own leaks suppressed (tests/sanitizers/lsan.supp, each entry says why), undefined
-# behaviour fatal. Extra arguments go to meson test (e.g. a test's name).
-# Not yet a step of .ci/run: the whole suite has not been seen clean under it (see issue 15's
-# note): the core tests, fuzz-regressions and gst-metas, gst-bgsub, gst-errors have.
+# behaviour fatal. Extra arguments go to meson test (e.g. a test's name). A step of .ci/run.
+# Programs that are not ours but load our code (gst-launch-1.0, gst-inspect-1.0, python3 when
+# it imports Gst) get the ASan runtime preloaded by the wrappers of tests/sanitizers/wrappers/,
+# first on the tests' PATH; the shells, perl (GNU parallel) and other Python programs the tests
+# run do not, so their own leaks at exit are not reported.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 # The Debian packages are scripts/setup.sh's (gcc's libasan8 and libubsan1 come with g++).
 build="${LOCOMOTION_ASAN_BUILD_DIR:-build-asan}"
+# -O1, as ASan's documentation advises: gcc compiles the UBSan-checked code at -O2 some 30 %
+# slower (bvh.cpp: 320 s against 239 s on this shared machine) for no more findings.
 if [ ! -f "$build/build.ninja" ]; then
-  meson setup "$build" -Db_sanitize=address,undefined -Db_lundef=false >/dev/null || {
+  meson setup "$build" -Db_sanitize=address,undefined -Db_lundef=false -Doptimization=1 \
+    >/dev/null || {
     echo "sanitize: meson setup failed; see $build/meson-logs/meson-log.txt" >&2
     exit 1
   }
@@ -34,17 +39,30 @@ export UBSAN_OPTIONS="halt_on_error=1:print_stacktrace=1"
 # GStreamer scans plugins in a helper (gst-plugin-scanner) that is not built with ASan and so
 # cannot load the ASan plugin: scan in the test's own process instead.
 export GST_REGISTRY_FORK=no
-# Programs not built with ASan load the plugin and the metas' library too (gst-launch-1.0,
-# gst-inspect-1.0 and python3 in the pipeline, docs, install, batch and example tests): the
-# ASan runtime must come first in them, so every test runs with it preloaded. meson's own
-# process does not (--wrapper applies to the tests only).
+# Programs not built with ASan that load the plugin or the metas' library (gst-launch-1.0,
+# gst-inspect-1.0, python3 importing Gst: the pipeline, docs, install, batch and example tests)
+# need the ASan runtime first in their library list: the wrappers in tests/sanitizers/wrappers/
+# preload it into just those processes (never into the shells, perl or the other Python
+# programs around them, whose own leaks at exit are not ours), and build what a test compiles
+# (cc: the install test's loco-print) with the sanitizers. The test executables are ASan-built.
 libasan=$(gcc -print-file-name=libasan.so)
 [ -f "$libasan" ] || { echo "sanitize: gcc has no libasan.so ($libasan); install libasan8" >&2; exit 1; }
+export SANITIZE_LIBASAN="$libasan"
+# The interpreter the tests would choose for GStreamer from Python: the first python3 with gi.
+SANITIZE_PYTHON3=
+for p in python3 /usr/bin/python3; do
+  if command -v "$p" > /dev/null && "$p" -c 'import gi' 2> /dev/null; then
+    SANITIZE_PYTHON3=$(command -v "$p")
+    break
+  fi
+done
+export SANITIZE_PYTHON3="${SANITIZE_PYTHON3:-$(command -v python3)}"
+export PATH="$supp/wrappers:$PATH"
 
 start=$SECONDS
 status=0
 meson test -C "$build" --no-rebuild --print-errorlogs --num-processes "${SANITIZE_TEST_JOBS:-2}" \
-  --timeout-multiplier 3 --wrapper "env LD_PRELOAD=$libasan" "$@" || status=$?
+  --timeout-multiplier 3 "$@" || status=$?
 python3 scripts/test-summary.py "$build/meson-logs/testlog.junit.xml" || true
 echo "sanitize: the tests under ASan + UBSan took $((SECONDS - start)) s"
 exit $status
