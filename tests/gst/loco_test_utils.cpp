@@ -191,7 +191,7 @@ std::vector<locomotion::ObservedTrack> observed_tracks(const ChainFrame &frame)
 {
   std::vector<locomotion::ObservedTrack> out;
   for (const GstLocoTrack &t : frame.tracks) {
-    if (t.status == GST_LOCO_TRACK_TENTATIVE)
+    if (t.status != GST_LOCO_TRACK_CONFIRMED)
       continue;
     locomotion::ObservedTrack o;
     o.id = int(t.tracking_id);

@@ -51,7 +51,8 @@ std::vector<ChainFrame> run_tracking_chain(const std::string &video, const std::
                                            const std::string &humantrack_extra, std::string &error,
                                            const std::string &bgsub_extra = "");
 
-// The confirmed and lost tracks of a frame, for scoring (tentative ones are not yet people).
+// The confirmed tracks of a frame, for scoring: the people measured in it, as the decoder's JSON
+// reports them (tentative ones are not yet people; a lost one is a prediction, not a person seen).
 std::vector<locomotion::ObservedTrack> observed_tracks(const ChainFrame &frame);
 
 // The first error posted on a pipeline's bus, "message: debug", popped; "" when there is none.
