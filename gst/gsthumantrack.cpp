@@ -70,6 +70,7 @@ enum {
   PROP_MAX_HEIGHT,
   PROP_GATE_DISTANCE,
   PROP_CONFIRM_FRAMES,
+  PROP_DROP_TIME,
   PROP_DROP_FRAMES,
   PROP_HOLD_BACKGROUND,
 };
@@ -79,7 +80,8 @@ enum {
 #define DEFAULT_PROP_MAX_HEIGHT 2.0
 #define DEFAULT_PROP_GATE_DISTANCE 1.5
 #define DEFAULT_PROP_CONFIRM_FRAMES 5
-#define DEFAULT_PROP_DROP_FRAMES 30
+#define DEFAULT_PROP_DROP_TIME 3.0
+#define DEFAULT_PROP_DROP_FRAMES 0
 #define DEFAULT_PROP_HOLD_BACKGROUND TRUE
 
 /* Fastest capture rate accepted: above it people move under a pixel between frames and times
@@ -94,6 +96,7 @@ struct GstHumanTrackPrivate {
   double max_height = DEFAULT_PROP_MAX_HEIGHT;
   double gate_distance = DEFAULT_PROP_GATE_DISTANCE;
   int confirm_frames = DEFAULT_PROP_CONFIRM_FRAMES;
+  double drop_time = DEFAULT_PROP_DROP_TIME;
   int drop_frames = DEFAULT_PROP_DROP_FRAMES;
   bool hold_background = DEFAULT_PROP_HOLD_BACKGROUND;
   bool tracker_dirty = true;
@@ -229,15 +232,26 @@ gst_human_track_class_init (GstHumanTrackClass *klass)
           "before; a tentative track missed 2 frames in a row is dropped); restarts tracking",
           1, 1000, DEFAULT_PROP_CONFIRM_FRAMES, live));
   /**
+   * GstHumanTrack:drop-time:
+   *
+   * Seconds a lost track is kept, in capture time (see framerate), so that a hidden person is
+   * waited for as long at 7 fps as at 50.
+   */
+  g_object_class_install_property (gobject_class, PROP_DROP_TIME,
+      g_param_spec_double ("drop-time", "Time to drop",
+          "Seconds of capture time a confirmed track may go undetected (lost: its position "
+          "predicted, not reported as seen) before it is removed; restarts tracking",
+          0.01, 3600.0, DEFAULT_PROP_DROP_TIME, live));
+  /**
    * GstHumanTrack:drop-frames:
    *
-   * Frames a lost track is kept.
+   * A limit in frames on how long a lost track is kept, besides drop-time.
    */
   g_object_class_install_property (gobject_class, PROP_DROP_FRAMES,
       g_param_spec_int ("drop-frames", "Frames to drop",
-          "Consecutive frames a confirmed track may go undetected (lost, position predicted) "
-          "before it is removed; restarts tracking",
-          1, 100000, DEFAULT_PROP_DROP_FRAMES, live));
+          "Also remove a lost track after this many consecutive undetected frames, whichever "
+          "of this and drop-time comes first; 0: no limit in frames; restarts tracking",
+          0, 100000, DEFAULT_PROP_DROP_FRAMES, live));
   /**
    * GstHumanTrack:hold-background:
    *
@@ -316,6 +330,9 @@ gst_human_track_set_property (
     case PROP_CONFIRM_FRAMES:
       p->confirm_frames = g_value_get_int (value);
       break;
+    case PROP_DROP_TIME:
+      p->drop_time = g_value_get_double (value);
+      break;
     case PROP_DROP_FRAMES:
       p->drop_frames = g_value_get_int (value);
       break;
@@ -356,6 +373,9 @@ gst_human_track_get_property (GObject *object, guint prop_id, GValue *value, GPa
       break;
     case PROP_CONFIRM_FRAMES:
       g_value_set_int (value, p->confirm_frames);
+      break;
+    case PROP_DROP_TIME:
+      g_value_set_double (value, p->drop_time);
       break;
     case PROP_DROP_FRAMES:
       g_value_set_int (value, p->drop_frames);
@@ -568,6 +588,7 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
     params.detection.max_height_m = p->max_height;
     params.gate_max_m = p->gate_distance;
     params.confirm_frames = p->confirm_frames;
+    params.drop_seconds = p->drop_time;
     params.drop_frames = p->drop_frames;
     const gint fps_n = p->fps_n, fps_d = p->fps_d;
     const bool hold = p->hold_background;

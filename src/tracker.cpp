@@ -34,7 +34,9 @@ PersonTracker::PersonTracker(const Camera &camera, const TrackerParams &p)
   check(p.appearance_rate > 0 && p.appearance_rate <= 1, "appearance_rate must be within (0, 1]");
   check(p.confirm_frames >= 1, "confirm-frames must be at least 1");
   check(p.tentative_drop_frames >= 1, "tentative_drop_frames must be at least 1");
-  check(p.drop_frames >= 1, "drop-frames must be at least 1");
+  check(std::isfinite(p.drop_seconds) && p.drop_seconds > 0,
+        "drop-time must be a positive number of seconds");
+  check(p.drop_frames >= 0, "drop-frames must not be negative (0: no limit in frames)");
   check(p.hold_fill > 0 && p.hold_fill <= 1, "hold_fill must be within (0, 1]");
   check(p.standing_speed_mps >= 0, "standing_speed_mps must not be negative");
   check(p.height_frames >= 1, "height_frames must be at least 1");
@@ -94,7 +96,7 @@ void PersonTracker::update(const cv::Mat &mask, double mask_scale, const std::ve
       entries_[i].track.appearance.blend(detection_appearance_[size_t(match_[i])],
                                          params_.appearance_rate);
     } else {
-      apply_miss(entries_[i], mask, mask_scale);
+      apply_miss(entries_[i], mask, mask_scale, t);
     }
   }
   entries_.erase(std::remove_if(entries_.begin(), entries_.end(),
@@ -102,8 +104,7 @@ void PersonTracker::update(const cv::Mat &mask, double mask_scale, const std::ve
                                   const Track &k = e.track;
                                   return (k.status == TrackStatus::Tentative &&
                                           k.misses >= params_.tentative_drop_frames) ||
-                                         (k.status == TrackStatus::Lost &&
-                                          k.misses >= params_.drop_frames);
+                                         (k.status == TrackStatus::Lost && lost_too_long(e, t));
                                 }),
                  entries_.end());
   for (size_t j = 0; j < detections_.size(); ++j) {
@@ -252,7 +253,14 @@ void PersonTracker::apply_match(Entry &e, const PersonHypothesis &d, double t)
     k.status = TrackStatus::Confirmed;
 }
 
-void PersonTracker::apply_miss(Entry &e, const cv::Mat &mask, double mask_scale)
+bool PersonTracker::lost_too_long(const Entry &e, double t) const
+{
+  // A hair of tolerance so that 1.2 s at 25 fps is 30 frames, not 31, in floating point.
+  return (params_.drop_frames > 0 && e.track.misses >= params_.drop_frames) ||
+         t - e.lost_since >= params_.drop_seconds - 1e-9;
+}
+
+void PersonTracker::apply_miss(Entry &e, const cv::Mat &mask, double mask_scale, double t)
 {
   Track &k = e.track;
   k.confidence *= 1 - kConfidenceRate;
@@ -263,6 +271,9 @@ void PersonTracker::apply_miss(Entry &e, const cv::Mat &mask, double mask_scale)
     if (foreground_fraction(mask, mask_scale, k.box) >= params_.hold_fill)
       return;
     k.status = TrackStatus::Lost;
+    // Lost from the first frame it was missed outside a held box: time spent held, seen or not,
+    // does not count.
+    e.lost_since = t;
   }
   ++k.misses;
 }

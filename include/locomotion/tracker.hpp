@@ -66,9 +66,18 @@ struct TrackerParams {
   // first included); it is dropped as soon as it misses tentative_drop_frames frames in a row.
   int confirm_frames = 5;
   int tentative_drop_frames = 2;
-  // `drop-frames`: a confirmed track that goes unmatched is lost; after this many consecutive
-  // unmatched frames it is removed. While lost its position is predicted.
-  int drop_frames = 30;
+  // `drop-time`: a confirmed track that goes unmatched is lost (its position predicted, the
+  // track not reported as a person seen); once it has been lost this many seconds it is
+  // removed. In seconds, not frames, so that a hidden person is waited for as long at 7 fps as
+  // at 50. Tuned on bench/tuning (locomotion-track-bench --humantrack=drop-time=T) and vtest.avi
+  // 0-399 (bench/real-bench.sh): 1, 1.5, 2, 3 and 4.3 s (4.3 s is the former 30 frames at
+  // vtest's 7 fps) score alike on the tuning scenes but for speeds_tune, IDF1 0.669 up to 2 s,
+  // 0.793 from 3 s; on vtest MOTA / IDF1 0.703 / 0.718 at 2 and 3 s, 0.705 / 0.669 at 4.3 s (a
+  // track that coasts longer takes someone else's place when it is found again).
+  double drop_seconds = 3.0;
+  // `drop-frames`: a lost track is also removed after this many consecutive unmatched frames,
+  // whichever comes first (0: no limit in frames).
+  int drop_frames = 0;
   // An unmatched confirmed track whose box is still at least this fraction foreground stays
   // confirmed and keeps its place (a person standing still whose blob merged with something).
   double hold_fill = 0.5;
@@ -149,6 +158,7 @@ private:
     Track track;
     GroundKalman filter;
     bool detected = false;
+    double lost_since = 0; // frame time (s) at which the track was last found lost
   };
   void predict_all(double dt);
   void associate();
@@ -159,7 +169,9 @@ private:
   // at the track's height when it is too short (feet lost; *feet_lost says which).
   Eigen::Vector2d measured_ground(const Track &k, const PersonHypothesis &d,
                                   bool *feet_lost = nullptr) const;
-  void apply_miss(Entry &e, const cv::Mat &mask, double mask_scale);
+  void apply_miss(Entry &e, const cv::Mat &mask, double mask_scale, double t);
+  // Whether a lost track has been lost for drop_seconds (or drop_frames) at frame time t.
+  bool lost_too_long(const Entry &e, double t) const;
   // Updates the track's ground, image and motion fields from its filter.
   void refresh(Entry &e) const;
   // Frame-pixel box of an upright person standing at a ground point (empty if not in view).

@@ -382,7 +382,8 @@ TEST(PersonTracker, LostTracksArePredictedThenRemovedAfterDropFrames)
   auto at = [](double t) { return Eigen::Vector2d(-2 + 1.3 * t, 8); };
   run(tracker, scene, 60, [&](Scene &s, double t) { s.person(at(t).x(), at(t).y()); });
   ASSERT_EQ(confirmed_count(tracker), 1);
-  // The person vanishes (the mask is empty): lost for 19 frames, removed at the 20th.
+  // The person vanishes (the mask is empty): lost for 19 frames, removed at the 20th, before
+  // drop_seconds (2 s) has passed.
   run(
       tracker, scene, 20, [](Scene &, double) {},
       [&](int i, double t) {
@@ -401,6 +402,42 @@ TEST(PersonTracker, LostTracksArePredictedThenRemovedAfterDropFrames)
         }
       },
       60);
+}
+
+TEST(PersonTracker, LostTracksAreRemovedAfterDropTimeAtAnyFrameRate)
+{
+  // The same person, vanishing after 3 s, at 7, 30 and 50 fps: the track is removed one second
+  // of capture time after it was first missed (drop_seconds), however many frames that is.
+  const Camera cam = tracker_scene::test_camera();
+  for (const double fps : {7.0, 30.0, 50.0}) {
+    SCOPED_TRACE(fps);
+    Scene scene(cam, 1);
+    TrackerParams p;
+    p.drop_seconds = 1.0;
+    p.confirm_frames = 3;
+    PersonTracker tracker(cam, p);
+    double first_missed = -1, removed = -1;
+    for (int i = 0; removed < 0 && i < 10 * fps; ++i) {
+      const double t = i / fps;
+      scene.clear();
+      if (t < 3.0)
+        scene.person(-2 + 1.3 * t, 8);
+      tracker.update(scene.mask, scene.scale, scene.blobs(), t);
+      if (t < 3.0) {
+        ASSERT_EQ(tracker.tracks().size(), 1u) << "t " << t;
+        continue;
+      }
+      if (first_missed < 0)
+        first_missed = t;
+      if (tracker.tracks().empty())
+        removed = t;
+      else
+        EXPECT_EQ(tracker.tracks()[0].status, TrackStatus::Lost) << "t " << t;
+    }
+    ASSERT_GE(removed, 0) << "never removed";
+    EXPECT_GE(removed - first_missed, 1.0 - 1e-6);
+    EXPECT_LT(removed - first_missed, 1.0 + 1.0 / fps - 1e-6);
+  }
 }
 
 TEST(PersonTracker, ALostPersonWhoReappearsKeepsTheId)
@@ -447,6 +484,14 @@ TEST(PersonTracker, RejectsBadInput)
   EXPECT_THROW(PersonTracker(cam, p), std::invalid_argument);
   p = {};
   p.kalman.measurement_m = -1;
+  EXPECT_THROW(PersonTracker(cam, p), std::invalid_argument);
+  for (const double seconds : {0.0, -1.0, std::nan(""), HUGE_VAL}) {
+    p = {};
+    p.drop_seconds = seconds;
+    EXPECT_THROW(PersonTracker(cam, p), std::invalid_argument) << seconds;
+  }
+  p = {};
+  p.drop_frames = -1;
   EXPECT_THROW(PersonTracker(cam, p), std::invalid_argument);
   PersonTracker tracker(cam);
   const cv::Mat mask = cv::Mat::zeros(480, 640, CV_8U);

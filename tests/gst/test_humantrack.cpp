@@ -70,6 +70,19 @@ GstBuffer *person_frame(const locomotion::Camera &cam, double gx, double gy, int
   return buf;
 }
 
+// A frame whose mask holds nobody.
+GstBuffer *empty_frame(int index, GstClockTime pts_step)
+{
+  GstBuffer *buf = gst_buffer_new_allocate(nullptr, kW * kH * 4, nullptr);
+  GST_BUFFER_PTS(buf) = index * pts_step;
+  GST_BUFFER_DURATION(buf) = pts_step;
+  GstBuffer *mask = gst_buffer_new_allocate(nullptr, gsize(kW) * kH, nullptr);
+  gst_buffer_memset(mask, 0, 0, gsize(kW) * kH);
+  gst_buffer_add_loco_mask_meta(buf, mask, kW, kH, kW, kW, kH);
+  gst_buffer_unref(mask);
+  return buf;
+}
+
 struct PipelineRun {
   GstHarness *h;
   GstBus *bus;
@@ -201,6 +214,34 @@ TEST(HumanTrack, StatedFrameRateOverridesTheTimestamps)
   PipelineRun told("humantrack framerate=7/1 camera=" + default_camera());
   const GstLocoTrack t = walk(told, 1.2, 7, 40);
   EXPECT_NEAR(t.speed, 1.2, 0.15);
+}
+
+TEST(HumanTrack, ALostTrackEndsAfterDropTimeOfCaptureTime)
+{
+  // One person walks for 20 frames, then the masks are empty. drop-time is in capture time:
+  // at framerate=10/1 one second is 10 frames, at 5/1 it is 5, however the buffers are stamped.
+  for (const int fps : {10, 5}) {
+    SCOPED_TRACE(fps);
+    PipelineRun run("humantrack drop-time=1.0 framerate=" + std::to_string(fps) +
+                    "/1 camera=" + default_camera());
+    GstElement *track = gst_harness_find_element(run.h, "humantrack");
+    double drop_time = 0;
+    g_object_get(track, "drop-time", &drop_time, nullptr);
+    gst_object_unref(track);
+    EXPECT_DOUBLE_EQ(drop_time, 1.0);
+    walk(run, 1.0, fps, 20);
+    ASSERT_EQ(run.count_messages("track-started"), 1);
+    int ended_after = -1;
+    for (int i = 0; i < 40 && ended_after < 0; ++i) {
+      GstBuffer *out = gst_harness_push_and_pull(run.h, empty_frame(20 + i, GST_SECOND / 10));
+      ASSERT_NE(out, nullptr);
+      gst_buffer_unref(out);
+      if (run.count_messages("track-ended") > 0)
+        ended_after = i + 1;
+    }
+    // Lost from the first empty frame; removed once a second has passed since.
+    EXPECT_EQ(ended_after, fps + 1);
+  }
 }
 
 TEST(HumanTrack, HoldRegionsGoUpstream)
