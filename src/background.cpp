@@ -168,7 +168,7 @@ void settle_pixel(const float *data, Gauss *g, float *mean, unsigned char &used,
     }
     total += g[m].weight;
   }
-  if (nmodes == 0)
+  if (nmodes == 0 || total == 1.f) // 1 / 1 changes no weight
     return;
   const float inv = std::abs(total) > FLT_EPSILON ? 1.f / total : 0.f;
   if (inv != 1.f)
