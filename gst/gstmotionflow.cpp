@@ -17,6 +17,9 @@
  * #GstLocoFlowMeta: per track, a grid of flow vectors (pixels per frame, backward differencing:
  * where each sample came from in the previous frame) and which of them were measured.
  *
+ * By default (#GstMotionFlow:legs-only) only the lower part of each box is measured, what
+ * `locomotiondecode`'s leg templates compare; legs-only=false measures the whole box.
+ *
  * Needs the #GstLocoTrackMeta of `humantrack` upstream (and uses the #GstLocoMaskMeta of
  * `bgsub` to keep to the foreground); without tracks it warns once and passes frames on.
  *
@@ -59,6 +62,7 @@ enum {
   PROP_STEP,
   PROP_MIN_CONTRAST,
   PROP_SHOW_FLOW,
+  PROP_LEGS_ONLY,
 };
 
 typedef enum {
@@ -72,6 +76,7 @@ typedef enum {
 #define DEFAULT_PROP_STEP 2
 #define DEFAULT_PROP_MIN_CONTRAST 3.0
 #define DEFAULT_PROP_SHOW_FLOW FALSE
+#define DEFAULT_PROP_LEGS_ONLY TRUE
 
 struct GstMotionFlowPrivate {
   /* Properties (under the object lock). */
@@ -81,6 +86,7 @@ struct GstMotionFlowPrivate {
   int step = DEFAULT_PROP_STEP;
   double min_contrast = DEFAULT_PROP_MIN_CONTRAST;
   bool show_flow = DEFAULT_PROP_SHOW_FLOW;
+  bool legs_only = DEFAULT_PROP_LEGS_ONLY;
   bool estimator_dirty = true;
 
   /* Streaming state. */
@@ -217,6 +223,19 @@ gst_motion_flow_class_init (GstMotionFlowClass *klass)
           "Draw the measured flow as arrows (four times their length) on the frame",
           DEFAULT_PROP_SHOW_FLOW, flags));
 
+  /**
+   * GstMotionFlow:legs-only:
+   *
+   * Measures only the part of each box that locomotiondecode compares.
+   */
+  g_object_class_install_property (gobject_class, PROP_LEGS_ONLY,
+      g_param_spec_boolean ("legs-only", "Legs only",
+          "Measure flow only in the lower part of each box, from 0.8 of the feet-to-head "
+          "span above the feet (less 8 px) down: what locomotiondecode's leg templates read, "
+          "so its decisions are the same (on vtest.avi and every bench scene, byte for byte) "
+          "for less time; false: the whole box, head to feet",
+          DEFAULT_PROP_LEGS_ONLY, flags));
+
   gst_element_class_set_static_metadata (element_class, "Optical flow of tracked people",
       "Filter/Analyzer/Video",
       "Measures optical flow on the foreground of each tracked person and attaches it as a "
@@ -289,11 +308,14 @@ gst_motion_flow_set_property (
     case PROP_SHOW_FLOW:
       p->show_flow = g_value_get_boolean (value);
       break;
+    case PROP_LEGS_ONLY:
+      p->legs_only = g_value_get_boolean (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
   }
-  if (prop_id != PROP_SHOW_FLOW)
+  if (prop_id != PROP_SHOW_FLOW && prop_id != PROP_LEGS_ONLY)
     p->estimator_dirty = true;
   GST_OBJECT_UNLOCK (self);
 }
@@ -323,6 +345,9 @@ gst_motion_flow_get_property (GObject *object, guint prop_id, GValue *value, GPa
       break;
     case PROP_SHOW_FLOW:
       g_value_set_boolean (value, p->show_flow);
+      break;
+    case PROP_LEGS_ONLY:
+      g_value_set_boolean (value, p->legs_only);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -438,6 +463,7 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
     const bool rebuild = p->estimator_dirty;
     p->estimator_dirty = false;
     const bool show = p->show_flow;
+    const bool legs_only = p->legs_only;
     GST_OBJECT_UNLOCK (self);
     if (rebuild)
       p->estimators.clear ();
@@ -465,7 +491,10 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
       }
       p->boxes.resize (tracks->n_tracks);
       for (guint i = 0; i < tracks->n_tracks; i++) {
-        p->boxes[i] = loco_track_box (tracks->tracks[i]);
+        const GstLocoTrack &t = tracks->tracks[i];
+        p->boxes[i] = loco_track_box (t);
+        if (legs_only)
+          p->boxes[i] = locomotion::legs_region (p->boxes[i], t.foot_y, t.head_y, params.step);
       }
       /* Tracks in parallel (OpenCV's thread pool; one track: this thread). Errors are kept per
        * track and the first one thrown here. */

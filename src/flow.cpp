@@ -17,6 +17,19 @@ int FlowField::count_valid() const
   return int(std::count_if(valid.begin(), valid.end(), [](std::uint8_t v) { return v != 0; }));
 }
 
+cv::Rect legs_region(const cv::Rect &box, double foot_y, double head_y, int step,
+                     double legs_fraction, int margin_px)
+{
+  if (!std::isfinite(foot_y) || !std::isfinite(head_y) || !(foot_y > head_y) || step < 1 ||
+      box.height <= 0)
+    return box;
+  const double top = foot_y - legs_fraction * (foot_y - head_y) - margin_px;
+  if (!(top > box.y))
+    return box;
+  const int skip = std::min(int((top - box.y) / step), (box.height - 1) / step);
+  return {box.x, box.y + skip * step, box.width, box.height - skip * step};
+}
+
 FlowEstimator::FlowEstimator(const FlowParams &params) : params_(params)
 {
   // Costs are summed in 16 bits: 15 × 15 × 255 still fits.

@@ -51,6 +51,15 @@ struct FlowField {
   int count_valid() const;
 };
 
+// What the motion templates read of a person (MotionTemplates::match compares the legs' box, hips
+// to toes, widened by its feet-alignment search): the rows of box (head to feet, px) from
+// legs_fraction of the feet-to-head span above foot_y, less margin_px, down to the box's bottom;
+// the top row on the box's own grid (box.y + k * step), so that the samples are those the whole
+// box would have. The whole box where foot_y or head_y is not finite or the feet are not below
+// the head.
+cv::Rect legs_region(const cv::Rect &box, double foot_y, double head_y, int step,
+                     double legs_fraction = 0.8, int margin_px = 8);
+
 // Measures flow between consecutive gray frames inside regions; keeps its scratch buffers so a
 // stream allocates only while regions grow.
 class FlowEstimator

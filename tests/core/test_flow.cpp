@@ -483,3 +483,25 @@ TEST(FlowDis, BoxSizesAndPositionsAtEveryBorder)
     EXPECT_LT(err_sum / err_n, 0.1) << size;
   }
 }
+
+TEST(LegsRegion, KeepsTheBoxsGridFromAboveTheHipsDown)
+{
+  const cv::Rect box(100, 50, 30, 101); // head at 50, feet at 150
+  const cv::Rect legs = legs_region(box, 150.0, 50.0, 2, 0.6, 4);
+  // 150 - 60 - 4 = 86: the first grid row at or above it is 50 + 18 * 2 = 86.
+  EXPECT_EQ(legs, cv::Rect(100, 86, 30, 65));
+  const cv::Rect odd = legs_region(box, 150.0, 50.0, 3, 0.6, 4);
+  EXPECT_EQ((odd.y - box.y) % 3, 0);
+  EXPECT_LE(odd.y, 86);
+  EXPECT_EQ(odd.y + odd.height, box.y + box.height);
+}
+
+TEST(LegsRegion, IsTheWholeBoxWithoutFeetAndHead)
+{
+  const cv::Rect box(10, 20, 30, 40);
+  EXPECT_EQ(legs_region(box, NAN, 20.0, 2), box);
+  EXPECT_EQ(legs_region(box, 60.0, NAN, 2), box);
+  EXPECT_EQ(legs_region(box, 20.0, 60.0, 2), box);         // feet above the head
+  EXPECT_EQ(legs_region(box, 60.0, 20.0, 2, 1.0, 0), box); // the fraction takes it all
+  EXPECT_EQ(legs_region(cv::Rect(), 60.0, 20.0, 2), cv::Rect());
+}
