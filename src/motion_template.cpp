@@ -67,9 +67,11 @@ Eigen::Vector2d eig(cv::Point2d p)
 // flow_difference without the parameter check, for the per-sample loop (ε checked once). sqrt,
 // not hypot: pixel flows cannot overflow, and hypot is several times slower.
 // A sample's share of D (Paper and Bounded: a per-sample term of weight 1).
-inline Share share(double vx, double vy, double mx, double my, TemplateDistance d, double eps)
+// share_normed takes the norms |v| and |m| as share computes them, so that the match loop takes
+// them once per sample instead of once per sample, state and offset.
+inline Share share_normed(double vx, double vy, double nv, double mx, double my, double nm,
+                          TemplateDistance d, double eps)
 {
-  const double nv = std::sqrt(vx * vx + vy * vy), nm = std::sqrt(mx * mx + my * my);
   const double diff = std::sqrt((vx - mx) * (vx - mx) + (vy - my) * (vy - my));
   switch (d) {
   case TemplateDistance::Paper:
@@ -80,6 +82,16 @@ inline Share share(double vx, double vy, double mx, double my, TemplateDistance 
     break;
   }
   return {diff, nv + nm + eps};
+}
+
+inline double norm(double x, double y)
+{
+  return std::sqrt(x * x + y * y);
+}
+
+inline Share share(double vx, double vy, double mx, double my, TemplateDistance d, double eps)
+{
+  return share_normed(vx, vy, norm(vx, vy), mx, my, norm(mx, my), d, eps);
 }
 
 void check_placement(const TemplatePlacement &place)
@@ -294,7 +306,11 @@ void MotionTemplates::reserve(size_t n)
   seen_.resize(n);
   seen_alone_.resize(n);
   seen_valid_.resize(n);
+  seen_norm_.resize(n);
   touched_.reserve(n);
+  touched_at_.resize(n);
+  model_norm_.resize(n);
+  model_alone_.resize(n);
 }
 
 void MotionTemplates::rasterise(int state, int x0, int y0, int step, int cols, int rows)
@@ -430,6 +446,7 @@ const TemplateMatch &MotionTemplates::match(const Camera &camera, const Template
       const bool valid = inside && observed.valid[k] != 0;
       seen_valid_[i] = valid;
       seen_[i] = valid ? observed.vectors[k] : cv::Point2f(0, 0);
+      seen_norm_[i] = norm(seen_[i].x, seen_[i].y);
       seen_alone_[i] = valid ? share(seen_[i].x, seen_[i].y, 0, 0, kind, eps) : Share{};
     }
   const size_t n_off = offsets_.size();
@@ -449,22 +466,32 @@ const TemplateMatch &MotionTemplates::match(const Camera &camera, const Template
   counts_.assign(n_off * kTemplates, 0);
   for (int s = 0; s < kTemplates; ++s) {
     rasterise(s, region.x + c0 * step, region.y + r0 * step, step, cols, rows);
+    // Per covered sample, what does not depend on the offset: its place in the widened grid,
+    // |m|, and its share against no observed motion.
+    const size_t n_touched = touched_.size();
+    for (size_t j = 0; j < n_touched; ++j) {
+      const int t = touched_[j];
+      const int r = t / cols, c = t % cols;
+      touched_at_[j] = (r + pad) * wcols + (c + pad);
+      const cv::Point2f m = flow_[size_t(t)];
+      model_norm_[j] = norm(m.x, m.y);
+      model_alone_[j] = share_normed(0, 0, 0.0, m.x, m.y, model_norm_[j], kind, eps);
+    }
     for (size_t o = 0; o < n_off; ++o) {
       double sum = base_sum_[o], weight = base_weight_[o];
       int counted = base_count_[o];
-      for (const int t : touched_) {
-        const int r = t / cols, c = t % cols;
-        const size_t i =
-            size_t(r + pad + offsets_[o].y) * size_t(wcols) + size_t(c + pad + offsets_[o].x);
-        const cv::Point2f v = seen_[i], m = flow_[size_t(t)];
+      const int shift = offsets_[o].y * wcols + offsets_[o].x;
+      for (size_t j = 0; j < n_touched; ++j) {
+        const size_t i = size_t(touched_at_[j] + shift);
         if (seen_valid_[i]) {
-          const Share both = share(v.x, v.y, m.x, m.y, kind, eps);
+          const cv::Point2f v = seen_[i], m = flow_[size_t(touched_[j])];
+          const Share both =
+              share_normed(v.x, v.y, seen_norm_[i], m.x, m.y, model_norm_[j], kind, eps);
           sum += both.num - seen_alone_[i].num;
           weight += both.den - seen_alone_[i].den;
         } else {
-          const Share alone = share(0, 0, m.x, m.y, kind, eps);
-          sum += alone.num;
-          weight += alone.den;
+          sum += model_alone_[j].num;
+          weight += model_alone_[j].den;
           counted += 1;
         }
       }

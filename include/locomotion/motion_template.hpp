@@ -184,6 +184,12 @@ private:
   std::vector<cv::Point2f> seen_;
   std::vector<Share> seen_alone_;
   std::vector<std::uint8_t> seen_valid_;
+  std::vector<double> seen_norm_; // |v|
+  // Per covered sample of the state being matched: its index in the widened grid, |m| and its
+  // share against no observed motion.
+  std::vector<int> touched_at_;
+  std::vector<double> model_norm_;
+  std::vector<Share> model_alone_;
   // Alignment search: offsets (grid samples), per offset the observed-only sums, and per
   // offset × state the distances and counts.
   std::vector<cv::Point> offsets_;
