@@ -12,25 +12,35 @@ namespace locomotion
 
 double Appearance::distance(const Appearance &other) const
 {
-  if (empty() || other.empty())
-    return 0;
-  double overlap = 0;
-  for (int i = 0; i < kBins; ++i)
-    overlap += std::sqrt(double(bins[size_t(i)]) * double(other.bins[size_t(i)]));
-  return std::sqrt(std::max(0.0, 1 - overlap));
+  double sum = 0;
+  int parts = 0;
+  for (int k = 0; k < kParts; ++k) {
+    if (part_pixels[size_t(k)] == 0 || other.part_pixels[size_t(k)] == 0)
+      continue;
+    double overlap = 0;
+    for (int i = 0; i < kBins; ++i)
+      overlap +=
+          std::sqrt(double(bins[size_t(k)][size_t(i)]) * double(other.bins[size_t(k)][size_t(i)]));
+    sum += std::sqrt(std::max(0.0, 1 - overlap));
+    ++parts;
+  }
+  return parts > 0 ? sum / parts : 0.0;
 }
 
 void Appearance::blend(const Appearance &newer, double rate)
 {
-  if (newer.empty())
-    return;
-  if (empty()) {
-    *this = newer;
-    return;
+  for (int k = 0; k < kParts; ++k) {
+    if (newer.part_pixels[size_t(k)] == 0)
+      continue;
+    if (part_pixels[size_t(k)] == 0)
+      bins[size_t(k)] = newer.bins[size_t(k)];
+    else
+      for (int i = 0; i < kBins; ++i)
+        bins[size_t(k)][size_t(i)] +=
+            float(rate) * (newer.bins[size_t(k)][size_t(i)] - bins[size_t(k)][size_t(i)]);
+    part_pixels[size_t(k)] = newer.part_pixels[size_t(k)];
   }
-  for (int i = 0; i < kBins; ++i)
-    bins[size_t(i)] += float(rate) * (newer.bins[size_t(i)] - bins[size_t(i)]);
-  pixels = newer.pixels;
+  pixels = part_pixels[0] + part_pixels[1];
 }
 
 Appearance AppearanceMeter::measure(const cv::Mat &frame, const cv::Mat &mask, double mask_scale,
@@ -54,7 +64,10 @@ Appearance AppearanceMeter::measure(const cv::Mat &frame, const cv::Mat &mask, d
                        CV_8UC3);
   cv::Mat hsv = hsv_buffer_(cv::Rect(0, 0, r.width, r.height));
   cv::cvtColor(frame(r), hsv, cv::COLOR_BGR2HSV);
+  // Rows of the frame from which on the legs are counted.
+  const int legs_from = frame_box.y + frame_box.height / 2;
   for (int y = 0; y < r.height; y += step) {
+    const size_t part = r.y + y >= legs_from ? 1 : 0;
     const int my = std::min(mask.rows - 1, int((r.y + y + 0.5) / mask_scale));
     const unsigned char *m = mask.ptr<unsigned char>(my);
     const cv::Vec3b *p = hsv.ptr<cv::Vec3b>(y);
@@ -65,13 +78,15 @@ Appearance AppearanceMeter::measure(const cv::Mat &frame, const cv::Mat &mask, d
       const int h = p[x][0] * Appearance::kHueBins / 180;
       const int s = p[x][1] * Appearance::kSatBins / 256;
       const int v = p[x][2] * Appearance::kValBins / 256;
-      out.bins[size_t((h * Appearance::kSatBins + s) * Appearance::kValBins + v)] += 1;
-      ++out.pixels;
+      out.bins[part][size_t((h * Appearance::kSatBins + s) * Appearance::kValBins + v)] += 1;
+      ++out.part_pixels[part];
     }
   }
-  if (out.pixels > 0)
-    for (float &b : out.bins)
-      b /= float(out.pixels);
+  for (size_t k = 0; k < size_t(Appearance::kParts); ++k)
+    if (out.part_pixels[k] > 0)
+      for (float &b : out.bins[k])
+        b /= float(out.part_pixels[k]);
+  out.pixels = out.part_pixels[0] + out.part_pixels[1];
   return out;
 }
 

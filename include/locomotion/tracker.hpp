@@ -40,7 +40,8 @@ struct TrackerParams {
   double image_cost = 9.21;
   // Also added: appearance_cost times the Bhattacharyya distance between the track's colour
   // appearance and the detection's (0 for equal hue-saturation-value histograms of their
-  // foreground, 1 for disjoint ones), when the frame is given: of two people side by side or
+  // foreground's upper body and legs, 1 for disjoint ones), when the frame is given: of two
+  // people side by side or
   // passing, each keeps the box of their own clothes. The track's appearance follows its matched
   // detections at appearance_rate per frame. 0 turns it off. The cost is the gate's, as
   // image_cost is: wholly other clothes cost as much as the farthest match the gate admits.
@@ -48,7 +49,9 @@ struct TrackerParams {
   // 0.617, 0.707 / 0.693, 0.705 / 0.669, 0.694 / 0.737, 0.689 / 0.800, 0.683 / 0.706 (identity
   // scores move by whole swaps of long tracks); on the tuning scenes (locomotion-track-bench
   // bench/tuning/*.json) 9.21 is better than 0 or equal on each, other_subject_10fps MOTA 0.732
-  // -> 0.832.
+  // -> 0.832. Those figures are of one histogram of the whole body; one of the upper body and
+  // one of the legs (vtest at 9.21, with drop_seconds 3): MOTA 0.703 both, IDF1 0.718 -> 0.747,
+  // 31 -> 26 identity switches, the tuning scenes as before.
   double appearance_cost = 9.21;
   double appearance_rate = 0.1;
   // A lost track that the gates above leave unmatched may take an unmatched detection within

@@ -56,6 +56,37 @@ TEST(Appearance, SameClothesAreCloseOtherClothesFar)
   EXPECT_LT(red.distance(meter.measure(bgrx, pic.mask, 1.0, left)), 1e-6);
 }
 
+TEST(Appearance, WhereTheColoursAreCounts)
+{
+  // A red top over blue trousers, and a blue top over red trousers: the same colours in all,
+  // told apart by the upper body's and the legs' own histograms.
+  Picture pic;
+  const cv::Rect a(20, 16, 16, 64), b(90, 16, 16, 64);
+  const cv::Scalar red(30, 30, 200), blue(200, 60, 30);
+  pic.person(a, red);
+  pic.person({a.x, a.y + 32, a.width, 32}, blue);
+  pic.person(b, blue);
+  pic.person({b.x, b.y + 32, b.width, 32}, red);
+  AppearanceMeter meter;
+  const Appearance first = meter.measure(pic.frame, pic.mask, 1.0, a);
+  const Appearance second = meter.measure(pic.frame, pic.mask, 1.0, b);
+  EXPECT_GT(first.distance(second), 0.99);
+  EXPECT_EQ(first.part_pixels[0], first.part_pixels[1]);
+  EXPECT_EQ(first.pixels, first.part_pixels[0] + first.part_pixels[1]);
+  // Legs hidden (mask only on the upper body): the upper body alone decides.
+  Picture top;
+  top.person({a.x, a.y, a.width, 32}, red);
+  const Appearance upper = meter.measure(top.frame, top.mask, 1.0, a);
+  EXPECT_EQ(upper.part_pixels[1], 0);
+  EXPECT_LT(upper.distance(first), 1e-6);
+  EXPECT_GT(upper.distance(second), 0.99);
+  // Blending a part the track lacks takes it as it is.
+  Appearance track = upper;
+  track.blend(first, 0.1);
+  EXPECT_LT(track.distance(first), 1e-6);
+  EXPECT_EQ(track.part_pixels[1], first.part_pixels[1]);
+}
+
 TEST(Appearance, HeadAndFeetAreLeftOut)
 {
   Picture pic;
