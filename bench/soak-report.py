@@ -66,7 +66,9 @@ def main():
               "frames": int(summary.get("frames_out", 0)),
               "wall_s": summary.get("wall_s"), "stream_s": summary.get("stream_s"),
               "loops": int(summary.get("loops", 0)),
-              "peak_rss_mb": round(summary.get("vmhwm_kb", 0) / 1024, 1),
+              # VmHWM lags the RSS a little (the kernel updates it lazily): the larger of both
+              "peak_rss_mb": round(max([summary.get("vmhwm_kb", 0)] +
+                                       [r["rss_kb"] for r in rows]) / 1024, 1),
               "run_status": int(summary.get("status", 1)),
               "stream_samples": stream, "wall_samples": wall}
     wall_s, stream_s = summary.get("wall_s", 0), summary.get("stream_s", 0)
