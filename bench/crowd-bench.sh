@@ -6,7 +6,7 @@
 # (default properties, JSON Lines on, one streaming thread), timed per frame with pad probes
 # (build/bench/locomotion-crowd). Prints the per-frame time (median, p95, max, per element),
 # whether it stalled (EOS not reached, no progress for CROWD_WATCHDOG_S, or a frame slower than
-# CROWD_STALL_MS), the people tracked per frame against the truth's count and the peak resident
+# CROWD_STALL_MS that spent at least a quarter of it on the CPU: see crowd-report.py), the people tracked per frame against the truth's count and the peak resident
 # memory; writes OUT_DIR/crowd.json. A benchmark, not a test: it does not fail on speed; it exits 1
 # if the pipeline did not reach EOS.
 #

@@ -5,7 +5,9 @@
 # the peak resident memory; the same in JSON.
 #
 # Stalled: the run did not reach EOS (an error, or the watchdog of locomotion-crowd), or a
-# frame's push through the chain took longer than STALL_MS.
+# frame's push through the chain took longer than STALL_MS of wall time with at least a quarter
+# of that in CPU time (a frame the machine held up, the process not being scheduled, is listed
+# as descheduled instead).
 # People: the truth's count per frame is the people in the picture (visible > 0) and those at
 # least half seen (visible >= 0.5); tracked is humantrack's confirmed tracks measured in that
 # frame (lost ones, whose box is a prediction, apart), decoded the states locomotiondecode gave
@@ -72,11 +74,17 @@ def main():
                     result[key] = stats(vals)
         slowest = max(range(len(rows)), key=lambda i: rows[i]["chain_ms"])
         result["slowest_frame"] = slowest
-        result["frames_over_stall_bound"] = sum(1 for v in chain if v > stall_ms)
+        # A frame over the bound whose CPU time is under a quarter of its wall time was held up
+        # by the machine (the process not scheduled), not by the chain: listed, not a stall.
+        slow = [(i, r["chain_ms"], r["chain_cpu_ms"]) for i, r in enumerate(rows)
+                if r["chain_ms"] > stall_ms]
+        result["frames_over_stall_bound"] = [
+            {"frame": i, "wall_ms": w, "cpu_ms": c, "descheduled": c < w / 4} for i, w, c in slow]
+        result["stalled_frames"] = sum(1 for i, w, c in slow if c >= w / 4)
         result["frames_per_s"] = round(1000 * len(chain) / sum(chain), 2)
         result["realtime_factor"] = round(result["frames_per_s"] / fps, 3)
         result["cpu_frames_per_s"] = round(1000 * len(chain_cpu) / sum(chain_cpu), 2)
-    stalled = not reached_eos or not chain or result["frames_over_stall_bound"] > 0
+    stalled = not reached_eos or not chain or result["stalled_frames"] > 0
     result["reached_eos"] = reached_eos
     result["stalled"] = stalled
 
@@ -130,9 +138,13 @@ def main():
                     name, s["median"], s["p95"], s["max"], t["median"], t["p95"], t["max"]))
         print("EOS flush (held frames decided and drawn at the end): %.0f ms" %
               (result["eos_flush_ms"] or -1))
-    print("Stall: %s (EOS %s; %d frames over %.0f ms)" % (
+    over = result.get("frames_over_stall_bound", [])
+    print("Stall: %s (EOS %s; %d frames over %.0f ms%s%s)" % (
         "STALLED" if stalled else "none", "reached" if reached_eos else "NOT reached",
-        result.get("frames_over_stall_bound", 0), stall_ms))
+        len(over), stall_ms, "".join(
+            "; frame %d %.0f ms, CPU %.0f ms%s" % (o["frame"], o["wall_ms"], o["cpu_ms"],
+            ": descheduled, not a stall" if o["descheduled"] else "") for o in over[:5]),
+        "; ..." if len(over) > 5 else ""))
     if "people" in result:
         p = result["people"]
         print("People per frame (frames %d-%d): truth in view %d-%d (median %g; at least half "
