@@ -400,6 +400,7 @@ void BackgroundSubtractor::create()
     knn->setShadowThreshold(params_.shadow_threshold);
     model_ = knn;
   }
+  knn_rng_state_ = cv::RNG().state;
   frames_ = 0;
   background_at_ = -1;
 }
@@ -412,6 +413,21 @@ void BackgroundSubtractor::reset()
   background_at_ = -1;
 }
 
+void BackgroundSubtractor::apply_knn(const cv::Mat &frame, double learning_rate)
+{
+  cv::RNG &rng = cv::theRNG();
+  const uint64_t outer = rng.state;
+  rng.state = knn_rng_state_;
+  try {
+    model_->apply(frame, raw_, learning_rate);
+  } catch (...) {
+    rng.state = outer;
+    throw;
+  }
+  knn_rng_state_ = rng.state;
+  rng.state = outer;
+}
+
 void BackgroundSubtractor::apply(const cv::Mat &frame, cv::Mat &mask, std::vector<Blob> &blobs,
                                  bool keep_shadows)
 {
@@ -419,7 +435,7 @@ void BackgroundSubtractor::apply(const cv::Mat &frame, cv::Mat &mask, std::vecto
   if (mog2_)
     mog2_->apply(frame, raw_, params_.learning_rate);
   else
-    model_->apply(frame, raw_, params_.learning_rate);
+    apply_knn(frame, params_.learning_rate);
   ++frames_;
   if (tests_shadow_texture())
     restore_textured_shadows(frame);
@@ -458,7 +474,7 @@ void BackgroundSubtractor::apply(const cv::Mat &frame, const std::vector<cv::Rec
   for (const cv::Rect &r : held_)
     background_(r).copyTo(composite_(r));
   classify_held(frame); // before the learning pass, so that it sees the same model
-  model_->apply(composite_, raw_, effective_learning_rate());
+  apply_knn(composite_, effective_learning_rate());
   ++frames_;
   for (const cv::Rect &r : held_)
     held_raw_(r).copyTo(raw_(r));

@@ -5,6 +5,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/video/background_segm.hpp>
 
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -160,9 +161,16 @@ private:
   // Writes into raw_, inside the held rectangles only, the classification of frame against the
   // model without learning (see the held apply).
   void classify_held(const cv::Mat &frame);
+  // KNN's apply into raw_, with this subtractor's own random state (see knn_rng_state_).
+  void apply_knn(const cv::Mat &frame, double learning_rate);
 
   BackgroundParams params_;
   cv::Ptr<cv::BackgroundSubtractor> model_; // KNN
+  // OpenCV's KNN draws which of its samples to replace from cv::theRNG(), the calling thread's
+  // own generator, so its masks would depend on what else that thread drew before (a GStreamer
+  // streaming thread is reused from a pool, by other streams too). The subtractor keeps its own
+  // state and swaps it in for each apply: a stream's masks are the same whichever thread runs it.
+  uint64_t knn_rng_state_ = cv::RNG().state;
   std::unique_ptr<Mog2Model> mog2_;
   cv::Size size_;
   int type_ = -1;

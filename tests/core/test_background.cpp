@@ -182,6 +182,60 @@ TEST(BackgroundSubtractor, KnnFindsTheSquareToo)
   EXPECT_GE(iou(mask, square), 0.8);
 }
 
+TEST(BackgroundSubtractor, KnnMasksDoNotDependOnTheThreadsRandomState)
+{
+  // OpenCV's KNN replaces its samples at random, from cv::theRNG(), one generator per thread. A
+  // stream's masks must not depend on what else its thread drew: a GStreamer streaming thread
+  // from a pool may have served other streams before, or serve two in turn.
+  const cv::Size size(160, 120);
+  const cv::Mat bg = make_background(size);
+  std::mt19937 rng(3);
+  std::vector<cv::Mat> frames;
+  for (int i = 0; i < 120; ++i) {
+    cv::Mat frame = bg.clone();
+    if (i >= 30)
+      frame(cv::Rect(10 + i % 90, 40, 20, 30)).setTo(cv::Scalar(240, 240, 240));
+    add_noise(frame, rng);
+    frames.push_back(frame);
+  }
+  BackgroundParams p;
+  p.method = BackgroundMethod::Knn;
+  p.var_threshold = 400;
+  p.history = 20; // short update periods: KNN draws new sample slots every few frames
+  auto run = [&](bool other_draws) {
+    BackgroundSubtractor sub(p);
+    std::vector<cv::Mat> masks;
+    cv::Mat mask, other(16, 16, CV_8U);
+    std::vector<Blob> blobs;
+    for (size_t i = 0; i < frames.size(); ++i) {
+      if (other_draws)
+        cv::randu(other, 0, 256); // another stream's draws in between
+      if (i >= 60) {
+        const std::vector<cv::Rect> held = {{40, 30, 40, 50}};
+        sub.apply(frames[i], held, mask, blobs);
+      } else {
+        sub.apply(frames[i], mask, blobs);
+      }
+      masks.push_back(mask.clone());
+    }
+    return masks;
+  };
+  cv::theRNG().state = 1;
+  const auto alone = run(false);
+  cv::theRNG().state = 987654321;
+  const auto disturbed = run(true);
+  for (size_t i = 0; i < frames.size(); ++i)
+    ASSERT_EQ(cv::countNonZero(alone[i] != disturbed[i]), 0) << "frame " << i;
+  // The thread's own generator is left as it was.
+  cv::theRNG().state = 42;
+  BackgroundSubtractor sub(p);
+  cv::Mat mask;
+  std::vector<Blob> blobs;
+  for (int i = 0; i < 30; ++i)
+    sub.apply(frames[size_t(i)], mask, blobs);
+  EXPECT_EQ(cv::theRNG().state, 42u);
+}
+
 TEST(BackgroundSubtractor, SmallBlobsAreDropped)
 {
   cv::Mat mask = cv::Mat::zeros(50, 50, CV_8U);
