@@ -48,6 +48,9 @@ export GST_REGISTRY_FORK=no
 libasan=$(gcc -print-file-name=libasan.so)
 [ -f "$libasan" ] || { echo "sanitize: gcc has no libasan.so ($libasan); install libasan8" >&2; exit 1; }
 export SANITIZE_LIBASAN="$libasan"
+SANITIZE_LIBSTDCXX=$(g++ -print-file-name=libstdc++.so.6)
+[ -f "$SANITIZE_LIBSTDCXX" ] || { echo "sanitize: g++ has no libstdc++.so.6" >&2; exit 1; }
+export SANITIZE_LIBSTDCXX
 # The interpreter the tests would choose for GStreamer from Python: the first python3 with gi.
 SANITIZE_PYTHON3=
 for p in python3 /usr/bin/python3; do
@@ -64,5 +67,34 @@ status=0
 meson test -C "$build" --no-rebuild --print-errorlogs --num-processes "${SANITIZE_TEST_JOBS:-2}" \
   --timeout-multiplier 3 "$@" || status=$?
 python3 scripts/test-summary.py "$build/meson-logs/testlog.junit.xml" || true
+# LeakSanitizer's own stop-the-world tracer now and then crashes at a process's exit while other
+# threads are still alive (google/sanitizers#1353: "Tracer caught signal 11", no leak report;
+# seen once in example-loco-print-py's Python, not reproduced in 13 runs). When every failure
+# is that crash, those tests run once more, leak detection on as before; any other failure
+# stands.
+if [ $status -ne 0 ]; then
+  crashed=$(python3 - "$build/meson-logs/testlog.json" <<'PY'
+import json
+import sys
+names = []
+for line in open(sys.argv[1]):
+    t = json.loads(line)
+    if t["result"] in ("OK", "SKIP", "EXPECTEDFAIL"):
+        continue
+    out = (t.get("stdout") or "") + (t.get("stderr") or "")
+    if "LeakSanitizer has encountered a fatal error" not in out or "ERROR: LeakSanitizer: detected" in out:
+        sys.exit(0)
+    names.append(t["name"].split(" / ")[-1])
+print(" ".join(names))
+PY
+)
+  if [ -n "$crashed" ]; then
+    echo "sanitize: LeakSanitizer's tracer crashed at exit in $crashed, not a finding: once more"
+    status=0
+    # shellcheck disable=SC2086
+    meson test -C "$build" --no-rebuild --print-errorlogs --num-processes "${SANITIZE_TEST_JOBS:-2}" \
+      --timeout-multiplier 3 --logbase testlog-retry $crashed || status=$?
+  fi
+fi
 echo "sanitize: the tests under ASan + UBSan took $((SECONDS - start)) s"
 exit $status

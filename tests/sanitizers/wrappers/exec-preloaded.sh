@@ -22,9 +22,12 @@ real_tool() {
   return 1
 }
 
+# libstdc++ right after the runtime: a C program (gst-launch-1.0, python3) loads it only with the
+# plugin, after ASan has looked for the __cxa_throw it wraps, and the first C++ exception (OpenCV
+# refusing a bad camera file) would abort in ASan's CHECK instead of reaching our catch.
 preload_asan() {
   : "${SANITIZE_LIBASAN:?set by scripts/sanitize.sh}"
-  LD_PRELOAD="$SANITIZE_LIBASAN${LD_PRELOAD:+:$LD_PRELOAD}"
+  LD_PRELOAD="$SANITIZE_LIBASAN${SANITIZE_LIBSTDCXX:+:$SANITIZE_LIBSTDCXX}${LD_PRELOAD:+:$LD_PRELOAD}"
   export LD_PRELOAD
 }
 
