@@ -21,6 +21,7 @@
 
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -173,7 +174,8 @@ int main(int argc, char **argv)
     return 2;
   }
   soak.jsonl = argv[5];
-  soak.frames_per_minute = gst_util_uint64_scale_round(60, soak.fps_n, soak.fps_d);
+  soak.frames_per_minute =
+      std::max<guint64>(1, gst_util_uint64_scale_round(60, soak.fps_n, soak.fps_d));
   const guint64 total = guint64(minutes * 60.0 * soak.fps_n / soak.fps_d + 0.5);
   soak.samples = std::fopen(argv[6], "w");
   if (!soak.samples) {
