@@ -20,6 +20,8 @@ import math
 import statistics
 import sys
 
+from bench_tsv import read_samples
+
 
 def pct(values, p):
     s = sorted(values)
@@ -38,16 +40,8 @@ def stats(values):
 def main():
     times_path, truth_path, out_path, scene = sys.argv[1:5]
     fps, stall_ms = float(sys.argv[5]), float(sys.argv[6])
-    rows, summary = [], {}
-    with open(times_path) as f:
-        header = f.readline().rstrip("\n").split("\t")
-        for line in f:
-            if line.startswith("#"):
-                for kv in line[1:].split():
-                    k, v = kv.split("=")
-                    summary[k] = float(v)
-                continue
-            rows.append({k: float(v) for k, v in zip(header, line.rstrip("\n").split("\t"))})
+    samples, summary = read_samples(times_path)
+    rows = [{k: float(v) for k, v in r.items()} for r in samples]
     in_view, half_seen = [], []
     with open(truth_path) as f:
         for line in f:

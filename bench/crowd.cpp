@@ -15,11 +15,12 @@
 // each as wall time (KEY_ms) and as the process's CPU time (KEY_cpu_ms: all threads, the measure
 // that a shared machine disturbs least; above the wall time where motionflow runs in parallel),
 // and per frame leaving the chain (in order, so frame n): bgsub's blobs, humantrack's tracks by
-// status, the decoded states, and the resident memory (VmRSS) then. One TSV row per frame, to TIMES.tsv.
-// A watchdog ends the run as stalled if no frame enters or leaves the chain (and no EOS reaches
-// bgsub) for STALL_S seconds (default 120).
-// Usage: locomotion-crowd VIDEO CAMERA JSONL TIMES.tsv [STALL_S]
-// Exit status: 0 at EOS, 1 on a pipeline error, 3 when stalled, 2 on usage.
+// status, the decoded states, and the resident memory (VmRSS) then. One TSV row per frame, to
+// TIMES.tsv. A watchdog ends the run as stalled if no frame enters or leaves the chain (and no EOS
+// reaches bgsub) for STALL_S seconds (default 120). Usage: locomotion-crowd VIDEO CAMERA JSONL
+// TIMES.tsv [STALL_S] Exit status: 0 at EOS, 1 on a pipeline error, 3 when stalled, 2 on usage.
+#include "proc_status.hpp"
+
 #include <gst/gst.h>
 #include <gst/locomotion/locomotion.h>
 
@@ -36,22 +37,7 @@ namespace
 
 using Clock = std::chrono::steady_clock;
 
-long status_kb(const char *key)
-{
-  FILE *f = std::fopen("/proc/self/status", "r");
-  if (!f)
-    return -1;
-  char line[256];
-  long kb = -1;
-  const size_t n = std::strlen(key);
-  while (std::fgets(line, sizeof line, f))
-    if (std::strncmp(line, key, n) == 0 && line[n] == ':') {
-      kb = std::strtol(line + n + 1, nullptr, 10);
-      break;
-    }
-  std::fclose(f);
-  return kb;
-}
+using loco_bench::status_kb;
 
 // Where a frame's push is stamped: the sink pad of each element, in chain order.
 enum Stage { kDecoder, kBgsub, kHumantrack, kMotionflow, kDecode, kStages };

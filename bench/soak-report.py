@@ -17,23 +17,16 @@ import json
 import statistics
 import sys
 
+from bench_tsv import read_samples
+
 
 def main():
     samples_path, jsonl_path, out_path, input_name, rate = sys.argv[1:6]
     warmup, window = int(sys.argv[6]), int(sys.argv[7])
-    rows, summary = [], {}
-    with open(samples_path) as f:
-        header = f.readline().rstrip("\n").split("\t")
-        for line in f:
-            if line.startswith("#"):
-                for kv in line[1:].split():
-                    k, v = kv.split("=")
-                    summary[k] = float(v)
-                continue
-            r = dict(zip(header, line.rstrip("\n").split("\t")))
-            rows.append({"kind": r["kind"], "wall_s": float(r["wall_s"]),
-                         "stream_s": float(r["stream_s"]), "frames": int(r["frames"]),
-                         "rss_kb": int(r["rss_kb"]), "jsonl_bytes": int(r["jsonl_bytes"])})
+    samples, summary = read_samples(samples_path)
+    rows = [{"kind": r["kind"], "wall_s": float(r["wall_s"]), "stream_s": float(r["stream_s"]),
+             "frames": int(r["frames"]), "rss_kb": int(r["rss_kb"]),
+             "jsonl_bytes": int(r["jsonl_bytes"])} for r in samples]
     stream = [r for r in rows if r["kind"] == "stream"]
     wall = [r for r in rows if r["kind"] == "wall"]
     minutes = len(stream)

@@ -15,6 +15,8 @@
 //   FRAMERATE  the true capture rate, N/D (e.g. 7/1 for vtest.avi); it is also humantrack's
 //   WALL_SAMPLE_S  seconds between wall-time samples (default 60)
 // Exit status: 0 when the chain reached EOS after every frame, 1 on a pipeline error, 2 on usage.
+#include "proc_status.hpp"
+
 #include <gst/app/gstappsink.h>
 #include <gst/app/gstappsrc.h>
 #include <gst/gst.h>
@@ -35,23 +37,7 @@ namespace
 
 using Clock = std::chrono::steady_clock;
 
-// Resident memory of this process in kB (a key of /proc/self/status: VmRSS, VmHWM), or -1.
-long status_kb(const char *key)
-{
-  FILE *f = std::fopen("/proc/self/status", "r");
-  if (!f)
-    return -1;
-  char line[256];
-  long kb = -1;
-  const size_t n = std::strlen(key);
-  while (std::fgets(line, sizeof line, f))
-    if (std::strncmp(line, key, n) == 0 && line[n] == ':') {
-      kb = std::strtol(line + n + 1, nullptr, 10);
-      break;
-    }
-  std::fclose(f);
-  return kb;
-}
+using loco_bench::status_kb;
 
 long long file_bytes(const std::string &path)
 {
