@@ -17,8 +17,16 @@ for s in crossing_small walk_small; do
   cp "$work/scene-$s/video.avi" "$work/videos/$s.avi"
   cp "$work/scene-$s/camera.yml" "$work/videos/$s.yml"
 done
+# Exactly the first 30 frames of vtest.avi. identity's eos-after answers EOS to one buffer only and
+# passes the later ones: a decoder that still has frames to push (more of them on a loaded
+# machine) let 747 frames into the clip once. So a few more than 30 are decoded to files and
+# frames 0-29 are muxed from those.
+mkdir -p "$work/vtest-frames"
 gst-launch-1.0 -q filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! decodebin \
-  ! identity eos-after=30 ! videoconvert ! jpegenc ! avimux \
+  ! identity eos-after=41 ! videoconvert ! jpegenc \
+  ! multifilesink location="$work/vtest-frames/%04d.jpg" 2> /dev/null
+gst-launch-1.0 -q multifilesrc location="$work/vtest-frames/%04d.jpg" start-index=0 stop-index=29 \
+  caps="image/jpeg,framerate=10/1" ! jpegdec ! jpegenc ! avimux \
   ! filesink location="$work/videos/vtest-30.avi" 2> /dev/null
 cp "$source/examples/cameras/pets09-view001.yml" "$work/videos/vtest-30.yml"
 
