@@ -284,10 +284,11 @@ std::vector<PersonState> simulate_person(const ScenePerson &person, const Scene 
       started = true;
       prev_u = u;
     }
-    // Forward distance this frame: each segment's own root motion, blended.
-    double step = w * (dist(k, u) - dist(k, std::max(prev_u, begin[k])));
+    // Forward distance this frame: each segment's own root motion (none in place), blended.
+    const auto moves = [&](size_t j) { return person.segments[j].in_place ? 0.0 : 1.0; };
+    double step = w * moves(k) * (dist(k, u) - dist(k, std::max(prev_u, begin[k])));
     if (w < 1.0)
-      step += (1.0 - w) * (dist(k - 1, u) - dist(k - 1, prev_u));
+      step += (1.0 - w) * moves(k - 1) * (dist(k - 1, u) - dist(k - 1, prev_u));
     // Turn towards the segment's waypoint or heading, only while moving (no turning on the spot).
     const SceneSegment &seg = person.segments[k];
     if (waypoint_segment != k) {
@@ -318,13 +319,14 @@ std::vector<PersonState> simulate_person(const ScenePerson &person, const Scene 
     Pose body = loop[k]->pose(tau(k, u));
     for (auto &j : body.joints)
       j *= scale[k];
-    double speed = loop[k]->speed() * rate[k] * scale[k];
+    double speed = moves(k) * loop[k]->speed() * rate[k] * scale[k];
     if (w < 1.0) {
       Pose before = loop[k - 1]->pose(tau(k - 1, u));
       for (auto &j : before.joints)
         j *= scale[k - 1];
       body = mix(before, body, w);
-      speed = (1 - w) * loop[k - 1]->speed() * rate[k - 1] * scale[k - 1] + w * speed;
+      speed =
+          (1 - w) * moves(k - 1) * loop[k - 1]->speed() * rate[k - 1] * scale[k - 1] + w * speed;
     }
     PersonState &st = out[size_t(f)];
     st.present = true;

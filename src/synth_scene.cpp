@@ -190,7 +190,8 @@ std::vector<std::string> mocap_dirs(const json &root, const std::string &base, c
 SceneSegment read_segment(const json &s, const Where &w, const std::vector<std::string> &mocap)
 {
   check_keys(s, w,
-             {"mode", "clip", "duration", "speed_scale", "heading", "heading_deg", "waypoints"});
+             {"mode", "clip", "duration", "speed_scale", "heading", "heading_deg", "waypoints",
+              "in_place"});
   SceneSegment seg;
   if (!s.contains("mode"))
     w.fail("missing key \"mode\" (\"walk\", \"run\" or \"stand\")");
@@ -210,6 +211,15 @@ SceneSegment read_segment(const json &s, const Where &w, const std::vector<std::
       w.fail("give either a heading or waypoints, not both");
     for (size_t i = 0; i < wp.size(); ++i)
       seg.waypoints.push_back(point(wp[i], w.at("waypoints").at(i)));
+  }
+  if (s.contains("in_place")) {
+    if (!s["in_place"].is_boolean())
+      w.at("in_place").fail("must be true or false");
+    seg.in_place = s["in_place"].get<bool>();
+    if (seg.in_place && seg.mode == Mode::Stand)
+      w.at("in_place").fail("is for walk and run segments (a treadmill); a stand is on the spot");
+    if (seg.in_place && (seg.heading || !seg.waypoints.empty()))
+      w.fail("a segment in place cannot turn or follow waypoints (the body does not move)");
   }
   if (seg.mode == Mode::Stand && (seg.heading || !seg.waypoints.empty()))
     w.fail("a stand segment cannot turn or follow waypoints (people do not slide on the spot); "

@@ -16,7 +16,8 @@
 //               as [r, g, b], "segments": [{"mode": "walk"|"run"|"stand", "duration",
 //               "clip" (BVH path in the mocap dir; default_clip() otherwise), "speed_scale"
 //               (0.5-2, the clip's playback rate), "heading"/"heading_deg" or "waypoints":
-//               [[x, y], ...] (not for stand)}]}]
+//               [[x, y], ...] (not for stand), "in_place" (false; true: on a treadmill, the
+//               legs move as in the clip but the body stays on its spot)}]}]
 #pragma once
 
 #include "locomotion/camera.hpp"
@@ -44,6 +45,9 @@ struct SceneSegment {
   std::optional<double> heading;
   // Ground points (m) to walk through in order; after the last one the heading is kept.
   std::vector<Eigen::Vector2d> waypoints;
+  // On a treadmill (or walking/running on the spot): the clip's forward root motion is dropped,
+  // so the feet in stance slide backwards as on a belt and the ground speed is 0.
+  bool in_place = false;
 };
 
 // Clothing colours of a person (RGB, 0-255).

@@ -468,3 +468,55 @@ TEST(SynthTruth, BadLinesNameTheLineAndTheKey)
   EXPECT_NE(error("{\"frame\": 1, \"tracks\": [7]}").find("must be an object"), std::string::npos);
   EXPECT_NE(error("{\"frame\": 4294967296, \"tracks\": []}").find("\"frame\""), std::string::npos);
 }
+
+// A segment "in_place" (a treadmill): the phase turns as in the clip, the body stays on its spot
+// (ground speed 0 in the truth), and the stance foot slides back at the clip's walking speed, as
+// on a belt. Stand segments and turns cannot be in place.
+TEST(Synth, InPlaceSegmentsStayOnTheirSpot)
+{
+  REQUIRE_DATA(scenes);
+  const Scene scene =
+      parse_scene(minimal_scene(R"({"id": 1, "start": [0.5, 6], "heading_deg": 30, "segments": [
+          {"mode": "walk", "duration": 2, "clip": "cmu/07_01_walk.bvh", "in_place": true}]})"),
+                  scenes, "treadmill.json");
+  ASSERT_TRUE(scene.people[0].segments[0].in_place);
+  ClipLibrary clips;
+  const std::vector<PersonState> s = simulate_person(scene.people[0], scene, clips);
+  const ClipLoop &loop = clips.get(scene.people[0].segments[0].clip_path, Mode::Walk);
+  double turned = 0;
+  std::vector<double> slip;
+  for (size_t i = 1; i < s.size(); ++i) {
+    ASSERT_TRUE(s[i].present);
+    EXPECT_LT((s[i].ground - Eigen::Vector2d(0.5, 6)).norm(), 1e-9) << i;
+    EXPECT_EQ(s[i].speed, 0) << i;
+    EXPECT_EQ(s[i].mode, Mode::Walk);
+    double step = s[i].phi - s[i - 1].phi;
+    turned += step - std::floor(step);
+    const bool left_low = s[i].world[Joint::LAnkle].z() < s[i].world[Joint::RAnkle].z();
+    const Joint foot = left_low ? Joint::LAnkle : Joint::RAnkle;
+    const Eigen::Vector3d d = s[i].world[foot] - s[i - 1].world[foot];
+    slip.push_back(std::hypot(d.x(), d.y()) * scene.fps);
+  }
+  // The phase turns at the clip's cadence: 2 s hold 2 / cycle_duration cycles.
+  EXPECT_NEAR(turned, (s.size() - 1) / scene.fps / loop.cycle_duration(), 0.1);
+  std::nth_element(slip.begin(), slip.begin() + long(slip.size() / 2), slip.end());
+  EXPECT_NEAR(slip[slip.size() / 2], loop.speed() * scene.people[0].height / loop.stature(),
+              0.3 * loop.speed());
+
+  auto message = [&](const std::string &segment) {
+    try {
+      parse_scene(minimal_scene(R"({"id": 1, "start": [0, 8], "segments": [)" + segment + "]}"),
+                  scenes, "bad.json");
+    } catch (const std::runtime_error &e) {
+      return std::string(e.what());
+    }
+    return std::string("no exception");
+  };
+  EXPECT_NE(message(R"({"mode": "stand", "duration": 2, "in_place": true})").find("in_place"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"mode": "walk", "duration": 2, "in_place": 1})").find("true or false"),
+            std::string::npos);
+  EXPECT_NE(message(R"({"mode": "run", "duration": 2, "in_place": true, "heading_deg": 90})")
+                .find("cannot turn"),
+            std::string::npos);
+}
