@@ -72,6 +72,7 @@ enum {
   PROP_MORPH_SIZE,
   PROP_MIN_BLOB_AREA,
   PROP_SHOW_MASK,
+  PROP_IN_PLACE_TIME,
 };
 
 typedef enum {
@@ -92,6 +93,9 @@ typedef enum {
 #define DEFAULT_PROP_MORPH_SIZE 3
 #define DEFAULT_PROP_MIN_BLOB_AREA 100
 #define DEFAULT_PROP_SHOW_MASK FALSE
+#define DEFAULT_PROP_IN_PLACE_TIME 0.0
+/* The frame rate in-place-time is counted at when the caps carry none. */
+#define IN_PLACE_DEFAULT_FPS 25.0
 
 /* Smallest side in pixels a frame reduced by scale may keep. People 40 to 65 px tall in a
  * 320x240 view were tracked from their first second at 160x120 (as 640x480 frames at 0.25 are),
@@ -115,6 +119,7 @@ struct GstBgSubPrivate {
   int morph_size = DEFAULT_PROP_MORPH_SIZE;
   int min_blob_area = DEFAULT_PROP_MIN_BLOB_AREA;
   bool show_mask = DEFAULT_PROP_SHOW_MASK;
+  double in_place_time = DEFAULT_PROP_IN_PLACE_TIME;
   /* A property that shapes the model changed: rebuild it at the next frame. */
   bool model_dirty = true;
   /* learning-rate, morph-size or min-blob-area changed: apply without a restart. */
@@ -123,6 +128,7 @@ struct GstBgSubPrivate {
    * whether frames are gray (the model sees one channel then, three otherwise). */
   cv::Size frame_size;
   bool frame_gray = false;
+  double frame_rate = IN_PLACE_DEFAULT_FPS; /* of the caps, for in-place-time */
 
   /* Streaming state. */
   std::unique_ptr<locomotion::BackgroundSubtractor> model;
@@ -339,6 +345,26 @@ gst_bg_sub_class_init (GstBgSubClass *klass)
           "Replace the output picture with the mask: foreground white, shadows grey, background "
           "black (the meta is attached either way)",
           DEFAULT_PROP_SHOW_MASK, flags));
+  /**
+   * GstBgSub:in-place-time:
+   *
+   * Keeps people who move on the spot from the first frame on (a treadmill, running in place)
+   * in the mask. The background model learns such a person into the background: their body
+   * never uncovers the ground behind it, and their limbs' pixels alternate between colours the
+   * mixture learns. With this set, a place where the pixels keep changing (in at least a fifth
+   * of the frames, over a window of this length) for this long is added to the mask as one
+   * filled region. Off by default: a person walking straight towards or away from the camera
+   * also stays on nearly the same pixels, and a place stays active for a while after a walker
+   * left it.
+   */
+  g_object_class_install_property (gobject_class, PROP_IN_PLACE_TIME,
+      g_param_spec_double ("in-place-time", "In-place time",
+          "Seconds a place must keep moving on the spot (treadmill, running in place) before "
+          "it is added to the mask as a person the background model cannot see (they were there "
+          "from the first frame); 0 turns this off; try 1 for treadmill footage, with "
+          "locomotiondecode speed-prior=false; counted at the caps' frame rate (25 fps when "
+          "they have none); takes effect without a restart of the model",
+          0.0, 60.0, DEFAULT_PROP_IN_PLACE_TIME, flags));
 
   gst_element_class_set_static_metadata (element_class, "Background subtraction",
       "Filter/Analyzer/Video",
@@ -452,6 +478,10 @@ gst_bg_sub_set_property (GObject *object, guint prop_id, const GValue *value, GP
     case PROP_SHOW_MASK:
       p->show_mask = g_value_get_boolean (value);
       break;
+    case PROP_IN_PLACE_TIME:
+      p->in_place_time = g_value_get_double (value);
+      p->tuning_dirty = true;
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -514,6 +544,9 @@ gst_bg_sub_get_property (GObject *object, guint prop_id, GValue *value, GParamSp
       break;
     case PROP_SHOW_MASK:
       g_value_set_boolean (value, p->show_mask);
+      break;
+    case PROP_IN_PLACE_TIME:
+      g_value_set_double (value, p->in_place_time);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -605,7 +638,13 @@ gst_bg_sub_set_info (GstVideoFilter *filter, GstCaps *incaps, GstVideoInfo *in_i
   (void)out_info;
   const cv::Size size (GST_VIDEO_INFO_WIDTH (in_info), GST_VIDEO_INFO_HEIGHT (in_info));
   const bool gray = GST_VIDEO_INFO_FORMAT (in_info) == GST_VIDEO_FORMAT_GRAY8;
+  const double rate = GST_VIDEO_INFO_FPS_N (in_info) > 0 && GST_VIDEO_INFO_FPS_D (in_info) > 0
+                          ? (double)GST_VIDEO_INFO_FPS_N (in_info) / GST_VIDEO_INFO_FPS_D (in_info)
+                          : IN_PLACE_DEFAULT_FPS;
   GST_OBJECT_LOCK (self);
+  if (rate != p->frame_rate)
+    p->tuning_dirty = true;
+  p->frame_rate = rate;
   const double scale = p->scale;
   const bool fits = gst_bg_sub_scale_fits (size, scale);
   /* Another colour format of the same frames keeps the background learned so far. */
@@ -660,6 +699,13 @@ gst_bg_sub_take_settings (GstBgSubPrivate *p, BgSubSettings &s)
   params.morph_size = p->morph_size;
   /* min-blob-area is in full-frame pixels; the model counts processed pixels. */
   params.min_blob_area = (int)std::lround (p->min_blob_area * p->scale * p->scale);
+  /* in-place-time in frames: how long a place must stay active and the activity's window;
+   * frames are compared with the one about 0.12 s before (InPlaceParams::lag_frames). */
+  const double fps = std::min (p->frame_rate, 1000.0);
+  params.in_place.min_frames =
+      p->in_place_time > 0 ? std::max (1, (int)std::lround (p->in_place_time * fps)) : 0;
+  params.in_place.time_constant_frames = std::max (1.0, p->in_place_time * fps);
+  params.in_place.lag_frames = std::clamp ((int)std::lround (0.12 * fps), 1, 100);
   s.scale = p->scale;
   s.rebuild = p->model_dirty || !p->model;
   s.retune = p->tuning_dirty;
@@ -716,6 +762,7 @@ gst_bg_sub_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame)
     } else if (s.retune) {
       p->model->set_learning_rate (s.params.learning_rate);
       p->model->set_cleanup (s.params.morph_size, s.params.min_blob_area);
+      p->model->set_in_place (s.params.in_place);
     }
     /* Held regions in processed pixels (the tracker's frames may have been scaled since). */
     p->held_work.clear ();

@@ -366,6 +366,13 @@ BackgroundSubtractor::BackgroundSubtractor(const BackgroundParams &params) : par
     throw std::invalid_argument("shadow minimum texture must not be negative (gray levels)");
   set_learning_rate(params_.learning_rate);
   set_cleanup(params_.morph_size, params_.min_blob_area);
+  set_in_place(params_.in_place);
+}
+
+void BackgroundSubtractor::set_in_place(const InPlaceParams &params)
+{
+  in_place_.set_params(params);
+  params_.in_place = params;
 }
 
 void BackgroundSubtractor::set_learning_rate(double rate)
@@ -403,6 +410,7 @@ void BackgroundSubtractor::create()
   knn_rng_state_ = cv::RNG().state;
   frames_ = 0;
   background_at_ = -1;
+  in_place_.reset();
 }
 
 void BackgroundSubtractor::reset()
@@ -411,6 +419,7 @@ void BackgroundSubtractor::reset()
   mog2_.reset();
   frames_ = 0;
   background_at_ = -1;
+  in_place_.reset();
 }
 
 void BackgroundSubtractor::apply_knn(const cv::Mat &frame, double learning_rate)
@@ -439,7 +448,7 @@ void BackgroundSubtractor::apply(const cv::Mat &frame, cv::Mat &mask, std::vecto
   ++frames_;
   if (tests_shadow_texture())
     restore_textured_shadows(frame);
-  finish(mask, blobs, keep_shadows);
+  finish(frame, mask, blobs, keep_shadows);
 }
 
 void BackgroundSubtractor::apply(const cv::Mat &frame, const std::vector<cv::Rect> &held,
@@ -467,7 +476,7 @@ void BackgroundSubtractor::apply(const cv::Mat &frame, const std::vector<cv::Rec
     ++frames_;
     if (tests_shadow_texture())
       restore_textured_shadows(frame);
-    finish(mask, blobs, keep_shadows);
+    finish(frame, mask, blobs, keep_shadows);
     return;
   }
   frame.copyTo(composite_);
@@ -480,7 +489,7 @@ void BackgroundSubtractor::apply(const cv::Mat &frame, const std::vector<cv::Rec
     held_raw_(r).copyTo(raw_(r));
   if (tests_shadow_texture())
     restore_textured_shadows(frame);
-  finish(mask, blobs, keep_shadows);
+  finish(frame, mask, blobs, keep_shadows);
 }
 
 void BackgroundSubtractor::prepare(const cv::Mat &frame)
@@ -631,7 +640,8 @@ void BackgroundSubtractor::restore_textured_shadows(const cv::Mat &frame)
     }
 }
 
-void BackgroundSubtractor::finish(cv::Mat &mask, std::vector<Blob> &blobs, bool keep_shadows)
+void BackgroundSubtractor::finish(const cv::Mat &frame, cv::Mat &mask, std::vector<Blob> &blobs,
+                                  bool keep_shadows)
 {
   // Shadows (127) are not foreground: threshold them away before the clean-up so that they do
   // not join people to their shadows.
@@ -640,6 +650,9 @@ void BackgroundSubtractor::finish(cv::Mat &mask, std::vector<Blob> &blobs, bool 
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, kernel_);
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel_);
   }
+  in_place_.update(frame);
+  if (in_place_.any())
+    cv::max(mask, in_place_.region(), mask);
   find_blobs(mask, params_.min_blob_area, blobs, labels_, stats_, centroids_);
   if (!keep_shadows || !params_.detect_shadows)
     return;

@@ -25,6 +25,7 @@ core_tests = [
   'decode_metrics',
   'decoder',
   'hfsm',
+  'in_place_motion',
   'model',
   'motion_template',
   'overlay',

@@ -2,6 +2,8 @@
 // Statistical background subtraction with shadow suppression (the paper's Sec. 2 front end).
 #pragma once
 
+#include "locomotion/in_place_motion.hpp"
+
 #include <opencv2/core.hpp>
 #include <opencv2/video/background_segm.hpp>
 
@@ -46,6 +48,9 @@ struct BackgroundParams {
   int morph_size = 3;
   // Connected components smaller than this many pixels (in processing resolution) are dropped.
   int min_blob_area = 50;
+  // People who move in place from the first frame on (a treadmill), whom the model learns into
+  // the background: found by their motion and added to the mask (InPlaceMotion).
+  InPlaceParams in_place;
 };
 
 // One connected foreground region, in the pixel coordinates of the mask it was found in.
@@ -137,6 +142,7 @@ public:
   // Settings that take effect at the next frame without restarting the model.
   void set_learning_rate(double rate);
   void set_cleanup(int morph_size, int min_blob_area);
+  void set_in_place(const InPlaceParams &params);
 
   const BackgroundParams &params() const { return params_; }
   // Frames fed since the last reset.
@@ -156,8 +162,9 @@ private:
   {
     return params_.detect_shadows && params_.shadow_min_correlation > 0;
   }
-  // Cleans raw_ into mask and finds the blobs (shadows kept as 127 if asked).
-  void finish(cv::Mat &mask, std::vector<Blob> &blobs, bool keep_shadows);
+  // Cleans raw_ into mask, adds the places that move in place (frame feeds them), and finds the
+  // blobs (shadows kept as 127 if asked).
+  void finish(const cv::Mat &frame, cv::Mat &mask, std::vector<Blob> &blobs, bool keep_shadows);
   // Writes into raw_, inside the held rectangles only, the classification of frame against the
   // model without learning (see the held apply).
   void classify_held(const cv::Mat &frame);
@@ -177,6 +184,7 @@ private:
   long frames_ = 0;
   cv::Mat kernel_;
   cv::Mat raw_, labels_, stats_, centroids_;
+  InPlaceMotion in_place_;
   // Scratch of the held apply: clipped rectangles, the background image, the frame with the
   // background pasted into the held rectangles, and the learning-free classification.
   std::vector<cv::Rect> held_;

@@ -265,7 +265,9 @@ TEST(BackgroundSubtractor, SizeChangeResetsTheModel)
 
 TEST(BackgroundSubtractor, RejectsBadInput)
 {
-  EXPECT_THROW(BackgroundSubtractor({BackgroundMethod::Mog2, 0}), std::invalid_argument);
+  BackgroundParams no_history;
+  no_history.history = 0;
+  EXPECT_THROW(BackgroundSubtractor{no_history}, std::invalid_argument);
   BackgroundSubtractor sub;
   cv::Mat mask;
   std::vector<Blob> blobs;

@@ -258,14 +258,16 @@ TEST(BgSub, PropertiesRoundTrip)
   ASSERT_NE(e, nullptr);
   g_object_set(e, "history", 200, "var-threshold", 25.0, "learning-rate", 0.01, "scale", 0.5,
                "detect-shadows", FALSE, "shadow-threshold", 0.7, "morph-size", 5, "min-blob-area",
-               42, "show-mask", TRUE, "method", 1, nullptr);
+               42, "show-mask", TRUE, "method", 1, "in-place-time", 1.5, nullptr);
   gint history, morph, area, method;
-  gdouble var, rate, scale, tau;
+  gdouble var, rate, scale, tau, in_place;
   gboolean shadows, show;
   g_object_get(e, "history", &history, "var-threshold", &var, "learning-rate", &rate, "scale",
                &scale, "detect-shadows", &shadows, "shadow-threshold", &tau, "morph-size", &morph,
-               "min-blob-area", &area, "show-mask", &show, "method", &method, nullptr);
+               "min-blob-area", &area, "show-mask", &show, "method", &method, "in-place-time",
+               &in_place, nullptr);
   EXPECT_EQ(history, 200);
+  EXPECT_DOUBLE_EQ(in_place, 1.5);
   EXPECT_DOUBLE_EQ(var, 25.0);
   EXPECT_DOUBLE_EQ(rate, 0.01);
   EXPECT_DOUBLE_EQ(scale, 0.5);
