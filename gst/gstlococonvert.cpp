@@ -209,6 +209,7 @@ loco_state_to_meta (const locomotion::DecodedTrack &t)
   s.state = (guint)t.state;
   s.phi = (gfloat)t.phi;
   s.confidence = (gfloat)t.confidence;
+  s.cadence = (gfloat)t.cadence;
   for (int j = 0; j < locomotion::kJointCount; j++) {
     for (int k = 0; k < 3; k++)
       s.joints3d[j][k] = (gfloat)t.joints3d.joints[(size_t)j][k];

@@ -26,6 +26,7 @@ std::string decoded_json_line(const DecodedFrame &f, std::optional<std::int64_t>
                           d.state, d.confidence);
     tr["phase_confidence"] = rounded_json(d.phase_confidence, 10000);
     tr["phi"] = rounded_json(d.phi, 10000);
+    tr["cadence"] = rounded_json(d.cadence, 10);
     tr["joints2d"] = j2;
     tr["joints3d"] = j3;
     tracks.push_back(tr);

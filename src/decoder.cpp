@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -120,6 +121,58 @@ LocomotionDecoder::LocomotionDecoder(const LocomotionModel &model, const Camera 
   // speed.
   const int half = int(std::lround(0.5 * params.speed_window_s * fps));
   speed_half_window_ = half >= 1 ? std::min(half, params.latency) : 0;
+  if (!(params.facing_search_speed >= 0) || !std::isfinite(params.facing_search_speed) ||
+      params.facing_directions < 2 || params.facing_directions > 64 ||
+      !(params.facing_time_s > 0) || !std::isfinite(params.facing_time_s) ||
+      !(params.facing_switch_margin >= 0 && params.facing_switch_margin < 1))
+    throw std::invalid_argument(
+        "LocomotionDecoder: the facing search needs a speed of 0 or more m/s, 2-64 directions, "
+        "a positive time and a switch margin in [0, 1)");
+}
+
+CadenceMeter LocomotionDecoder::new_cadence_meter() const
+{
+  // Two seconds hold two or more cycles of a walk; half a second is the least that gives a
+  // slope the phase steps of one frame do not swamp.
+  const int window = std::max(2, int(std::lround(2.0 * fps_)));
+  return CadenceMeter(window, std::clamp(int(std::lround(0.5 * fps_)), 2, window));
+}
+
+bool LocomotionDecoder::searches_facing(const TrackObservation &t) const
+{
+  return !params_.speed.enabled && t.speed < params_.facing_search_speed;
+}
+
+double LocomotionDecoder::match_facing(TrackState &ts, TemplatePlacement place,
+                                       const FlowField &flow)
+{
+  const int n = params_.facing_directions;
+  if (ts.facing_cost.size() != size_t(n)) {
+    ts.facing_cost.assign(size_t(n), NAN);
+    ts.facing = -1;
+  }
+  const double rate = std::min(1.0, 1.0 / (params_.facing_time_s * fps_));
+  const double step = 2 * M_PI / n;
+  int best = -1;
+  for (int i = 0; i < n; ++i) {
+    place.heading = i * step;
+    const TemplateMatch &m = templates_.match(camera_, place, flow);
+    const int b = m.best();
+    if (b < 0)
+      continue; // no valid flow: this frame says nothing of the facing
+    double &cost = ts.facing_cost[size_t(i)];
+    cost = std::isnan(cost) ? m.distance[size_t(b)] : cost + rate * (m.distance[size_t(b)] - cost);
+    if (best < 0 || cost < ts.facing_cost[size_t(best)])
+      best = i;
+  }
+  if (best >= 0 &&
+      (ts.facing < 0 || ts.facing_cost[size_t(best)] <
+                            (1 - params_.facing_switch_margin) * ts.facing_cost[size_t(ts.facing)]))
+    ts.facing = best;
+  const int use = ts.facing < 0 ? 0 : ts.facing;
+  place.heading = use * step;
+  ts.match = templates_.match(camera_, place, flow);
+  return place.heading;
 }
 
 std::array<double, kStates> LocomotionDecoder::evidence(const TrackState &ts, size_t k) const
@@ -231,8 +284,21 @@ void LocomotionDecoder::release_front(DecodedFrame &out)
       fill(s.decided, dec.state, dec, phase_centre(dec.state));
       s.done = true;
     }
-    if (!s.lost)
+    if (!s.lost) {
+      auto meter = cadence_.find(s.decided.track.id);
+      if (meter == cadence_.end())
+        meter = cadence_.emplace(s.decided.track.id, new_cadence_meter()).first;
+      s.decided.cadence =
+          meter->second.push(h.frame, s.decided.mode != Mode::Stand, s.decided.phi, fps_);
       out.tracks.push_back(s.decided);
+    }
+  }
+  // Meters of tracks that have ended and have left their last frame.
+  for (auto it = cadence_.begin(); it != cadence_.end();) {
+    const int id = it->first;
+    const bool released = std::any_of(out.tracks.begin(), out.tracks.end(),
+                                      [id](const DecodedTrack &d) { return d.track.id == id; });
+    it = released || tracks_.count(id) ? std::next(it) : cadence_.erase(it);
   }
   spare_.push_back(std::move(h));
   pending_.erase(pending_.begin());
@@ -310,6 +376,7 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
     }
     TrackState &ts = it->second;
     const TemplateMatch *match = nullptr;
+    std::optional<double> facing; // the searched facing, when searched
     if (!t.lost && t.flow && t.flow->cols > 0 && t.flow->rows > 0) {
       TemplatePlacement p;
       p.ground = t.ground;
@@ -317,7 +384,10 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
       p.heading = t.heading;
       p.height = std::clamp(t.height, 1.0, 2.3);
       p.foot_px = t.foot_px;
-      ts.match = templates_.match(camera_, p, *t.flow);
+      if (searches_facing(t))
+        facing = match_facing(ts, p, *t.flow);
+      else
+        ts.match = templates_.match(camera_, p, *t.flow);
       ts.has_match = true;
       match = &ts.match;
     } else {
@@ -343,6 +413,8 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
     Slot &s = held.slots.back();
     s.decided.track = t;
     s.decided.track.flow = nullptr;
+    if (facing)
+      s.decided.track.heading = *facing;
     s.lost = t.lost;
     if (params_.keep_sequence)
       lives_.at(ts.life).observed.push_back(s.decided.track);
@@ -382,6 +454,7 @@ void LocomotionDecoder::reset()
   spare_.clear();
   lives_.clear();
   frames_seen_.clear();
+  cadence_.clear();
   next_frame_ = -1;
 }
 
@@ -403,6 +476,7 @@ std::vector<DecodedFrame> LocomotionDecoder::whole_sequence(bool smooth) const
     if (smooth)
       // Lines through about two cycles each (see fit_phases).
       fit = fit_phases(states, 8, int(std::lround(model_.cycle_duration(Mode::Walk) * fps_)));
+    CadenceMeter cadence = new_cadence_meter();
     for (size_t k = 0; k < life.path.size() && k < life.observed.size(); ++k) {
       if (life.observed[k].lost)
         continue;
@@ -417,6 +491,8 @@ std::vector<DecodedFrame> LocomotionDecoder::whole_sequence(bool smooth) const
         state = state_of(mode_of(state), std::min(kPhases - 1, int(std::floor(p))));
       }
       fill(d, state, life.path[k], phi);
+      d.cadence =
+          cadence.push(life.first_frame + std::int64_t(k), d.mode != Mode::Stand, d.phi, fps_);
       out[size_t(life.first_frame - first + std::int64_t(k))].tracks.push_back(d);
     }
   }

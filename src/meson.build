@@ -6,6 +6,7 @@
 runtime_sources = files(
   'appearance.cpp',
   'background.cpp',
+  'cadence.cpp',
   'in_place_motion.cpp',
   'bvh.cpp',
   'bvh_writer.cpp',

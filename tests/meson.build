@@ -19,6 +19,7 @@ core_tests = [
   'background',
   'bvh',
   'bvh_writer',
+  'cadence',
   'camera',
   'flow',
   'cycles',

@@ -4,6 +4,7 @@
 // end (the paper's Sec. 2.2-2.4).
 #pragma once
 
+#include "locomotion/cadence.hpp"
 #include "locomotion/camera.hpp"
 #include "locomotion/flow.hpp"
 #include "locomotion/hfsm.hpp"
@@ -78,6 +79,23 @@ struct DecoderParams {
     return p;
   }();
   TemplateParams templates;
+  // Facing of people who do not move over the ground (treadmill footage, decoded with the
+  // speed prior off). Their tracked heading is the direction of a velocity that is only noise,
+  // and templates drawn facing the wrong way fit the legs half a cycle off (the swinging leg
+  // read as the one in stance). So, with the speed prior off, a track slower than
+  // facing_search_speed (m/s) is matched facing each of facing_directions headings around the
+  // circle; each direction's best distance is averaged over about facing_time_s, and the track
+  // is decoded and reported facing the direction of the smallest average, which it leaves only
+  // for one better by facing_switch_margin (a share). facing_search_speed 0: never searched.
+  // 16 directions, not 8: a person seen 20-25 degrees off side-on fits the templates of the
+  // mirrored facing (towards the camera instead of away) with the legs swapped nearly as well
+  // as the true one, and on a 45-degree grid the mirror was nearer (bench/tuning/
+  // treadmill_angle_tune.json, heading 115 degrees: phases within ±1 0 % with 8, 100 % with 16;
+  // treadmill_tune.json, side-on: 99.5 % with either).
+  double facing_search_speed = 0.3;
+  int facing_directions = 16;
+  double facing_time_s = 1.0;
+  double facing_switch_margin = 0.05;
 };
 
 // What the decoder is told of one track in one frame.
@@ -106,7 +124,10 @@ struct DecodedTrack {
   double phi = 0;              // continuous phase in [0, 1) (0 standing)
   double confidence = 0;       // posterior of the decided mode at its frame (any phase)
   double phase_confidence = 0; // posterior of the decided state (mode and phase)
-  Pose joints3d;               // world metres
+  // Steps per minute, from how fast the decided phase turned over the last 2 s (CadenceMeter);
+  // 0 standing, and in a walk or run's first half second.
+  double cadence = 0;
+  Pose joints3d;                                 // world metres
   std::array<cv::Point2d, kJointCount> joints2d; // pixels
 };
 
@@ -188,6 +209,10 @@ private:
     std::vector<Sample> recent;
     int unpushed = 0;
     ViterbiDecoder::Mark mark; // scratch of decide()
+    // Facing search (see DecoderParams::facing_search_speed): each direction's averaged best
+    // distance, and the direction in use (-1: none yet).
+    std::vector<double> facing_cost;
+    int facing = -1;
   };
   struct Slot {
     DecodedTrack decided;
@@ -215,6 +240,11 @@ private:
   // unpushed samples too (pushed for this decision only).
   Decision decide(TrackState &ts, int lag);
   void fill(DecodedTrack &d, int state, const Decision &dec, double phi) const;
+  // Whether a track's facing is searched instead of taken from its heading.
+  bool searches_facing(const TrackObservation &t) const;
+  // Matches the templates facing every direction, updates the track's averages, sets ts.match
+  // to the chosen direction's and returns its heading.
+  double match_facing(TrackState &ts, TemplatePlacement place, const FlowField &flow);
   void release_front(DecodedFrame &out);
 
   const LocomotionModel &model_;
@@ -235,6 +265,10 @@ private:
   std::vector<Life> lives_;
   std::vector<std::int64_t> frames_seen_;
   std::vector<int> ended_;
+  // Cadence of each track whose frames are still being released.
+  std::map<int, CadenceMeter> cadence_;
+  // The meter a track starts with (window and minimum from fps).
+  CadenceMeter new_cadence_meter() const;
   std::int64_t next_frame_ = -1;
 };
 

@@ -656,9 +656,11 @@ TEST(DecodedJson, LineReadsBackAsTruth)
   keys.clear();
   for (const auto &item : j["tracks"][0].items())
     keys.push_back(item.key());
-  EXPECT_EQ(keys, (std::vector<std::string>{"id", "bbox", "ground", "height", "speed", "heading",
-                                            "mode", "phase", "state", "confidence",
-                                            "phase_confidence", "phi", "joints2d", "joints3d"}));
+  EXPECT_EQ(keys,
+            (std::vector<std::string>{"id", "bbox", "ground", "height", "speed", "heading", "mode",
+                                      "phase", "state", "confidence", "phase_confidence", "phi",
+                                      "cadence", "joints2d", "joints3d"}));
+  EXPECT_NEAR(j["tracks"][0]["cadence"].get<double>(), frame.tracks[0].cadence, 0.05 + 1e-12);
   EXPECT_NEAR(j["tracks"][0]["phase_confidence"].get<double>(), frame.tracks[0].phase_confidence,
               5e-5 + 1e-12);
   const auto &j3 = j["tracks"][0]["joints3d"];

@@ -9,15 +9,19 @@
 #include <gst/video/video.h>
 #include <gtest/gtest.h>
 #include <locomotion/bvh.hpp>
+#include <locomotion/cadence.hpp>
 #include <locomotion/decode_metrics.hpp>
 #include <locomotion/skeleton.hpp>
 #include <locomotion/synth_scene.hpp>
 #include <locomotion/synth_truth.hpp>
 #include <locomotion/synth_writer.hpp>
+#include <nlohmann/json.hpp>
 #include <opencv2/core.hpp>
 
+#include <algorithm>
 #include <cstdlib>
 #include <filesystem>
+#include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -340,4 +344,121 @@ TEST(DecodePipeline, BgsubScaleDecodesAsAtFullSize)
     for (int m = 0; m < 3; ++m)
       EXPECT_GT(scores[i].confusion[size_t(m)][size_t(m)], 0) << "mode " << m << " recognised";
   }
+}
+
+// A person on a treadmill from the first frame (tests/scenes/treadmill_small.json: a walk, then a
+// run, never leaving the spot, 15 degrees off side-on). The background model learns them into
+// the background: with bgsub's defaults nobody is found. With in-place-time=1 they are tracked,
+// and with speed-prior=false decoded as walking, then running, at the cadence of the truth.
+TEST(DecodePipeline, TreadmillRunIsTrackedWithItsCadence)
+{
+  REQUIRE_MOCAP();
+  const fs::path dir = fs::path(env("LOCOMOTION_BUILD_DIR")) / "tests" / "decode-treadmill";
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const locomotion::Scene scene =
+      locomotion::load_scene(env("LOCOMOTION_SOURCE_DIR") + "/tests/scenes/treadmill_small.json");
+  locomotion::render_scene(scene, dir.string());
+  const std::vector<locomotion::TruthFrame> truth =
+      locomotion::read_truth((dir / "truth.jsonl").string());
+  // The truth stays on its spot while its phase turns.
+  ASSERT_FALSE(truth.front().tracks.empty());
+  ASSERT_FALSE(truth.back().tracks.empty());
+  EXPECT_LT((truth.back().tracks[0].ground - truth.front().tracks[0].ground).norm(), 0.05);
+
+  auto decode = [&](const std::string &bgsub_props, const std::string &json) {
+    std::vector<std::string> argv = {"gst-launch-1.0",
+                                     "filesrc",
+                                     "location=" + (dir / "video.avi").string(),
+                                     "!",
+                                     "decodebin",
+                                     "!",
+                                     "videoconvert",
+                                     "!",
+                                     "bgsub"};
+    if (!bgsub_props.empty())
+      argv.push_back(bgsub_props);
+    for (const std::string &a :
+         {std::string("!"), std::string("humantrack"), "camera=" + (dir / "camera.yml").string(),
+          std::string("!"), std::string("motionflow"), std::string("!"),
+          std::string("locomotiondecode"), std::string("speed-prior=false"),
+          "json-location=" + json, std::string("!"), std::string("fakesink")})
+      argv.push_back(a);
+    const SpawnResult r = spawn(argv);
+    EXPECT_EQ(r.status, 0) << r.out << r.err;
+    return locomotion::read_truth(json);
+  };
+  auto seen = [](const std::vector<locomotion::TruthFrame> &frames) {
+    return std::count_if(frames.begin(), frames.end(),
+                         [](const locomotion::TruthFrame &f) { return !f.tracks.empty(); });
+  };
+
+  const std::string plain = (dir / "default.jsonl").string();
+  EXPECT_EQ(seen(decode("", plain)), 0) << "the model learns the person into the background";
+
+  const std::string json = (dir / "in-place.jsonl").string();
+  const std::vector<locomotion::TruthFrame> decoded = decode("in-place-time=1", json);
+  ASSERT_EQ(decoded.size(), truth.size());
+  locomotion::DecodeScoreParams p;
+  p.fps = scene.fps;
+  const locomotion::DecodeScores s = locomotion::score_decoding(truth, decoded, p);
+  std::printf("treadmill: %ld of %zu frames tracked, %d scored, mode accuracy %.3f\n",
+              long(seen(decoded)), truth.size(), s.scored, s.mode_accuracy);
+  // Measured: 186 of 225 frames tracked (from 1.5 s on), mode right on 98 % of the scored ones.
+  EXPECT_GE(seen(decoded), long(truth.size()) * 7 / 10);
+  EXPECT_GE(s.mode_accuracy, 0.9);
+  EXPECT_GT(s.confusion[0][0], 0) << "the walk is decoded as walking";
+  EXPECT_GT(s.confusion[1][1], 0) << "the run is decoded as running";
+
+  // The gait phase, whichever leg leads: seen 15 degrees off side-on, facing the camera with
+  // the legs swapped fits the legs as well as facing away (README: a mirror ambiguity), so the
+  // phase is scored modulo half a cycle.
+  int moving = 0, within1 = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    if (truth[i].tracks.empty() || decoded[i].tracks.empty())
+      continue;
+    const locomotion::TruthTrack &t = truth[i].tracks[0], &d = decoded[i].tracks[0];
+    if (t.mode == locomotion::Mode::Stand || d.mode != t.mode)
+      continue;
+    const int e = ((d.phase - t.phase) % 8 + 8) % 8;
+    ++moving;
+    within1 += e <= 1 || e >= 7;
+  }
+  std::printf("phase within +-1 modulo half a cycle: %d of %d\n", within1, moving);
+  ASSERT_GT(moving, 100);
+  EXPECT_GE(double(within1) / moving, 0.8);
+
+  // Cadence: the decoder's against the truth's, measured alike (CadenceMeter over the true
+  // phase), on the running frames from 1 s after the run began.
+  std::vector<double> cadence(truth.size(), 0.0);
+  std::ifstream in(json);
+  std::string line;
+  for (size_t i = 0; std::getline(in, line) && i < cadence.size(); ++i) {
+    const nlohmann::json j = nlohmann::json::parse(line);
+    ASSERT_TRUE(j["tracks"].is_array());
+    for (const auto &t : j["tracks"]) {
+      ASSERT_TRUE(t.contains("cadence")) << "line " << i + 1;
+      cadence[i] = t["cadence"].get<double>();
+    }
+  }
+  locomotion::CadenceMeter truth_meter(50, 12);
+  int run_frames = 0, close = 0;
+  double run_began = -1;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    const locomotion::TruthTrack &t = truth[i].tracks.at(0);
+    const double true_cadence =
+        truth_meter.push(std::int64_t(i), t.mode != locomotion::Mode::Stand, t.phi, scene.fps);
+    if (t.mode == locomotion::Mode::Run && run_began < 0)
+      run_began = double(i);
+    if (run_began < 0 || double(i) < run_began + scene.fps || decoded[i].tracks.empty())
+      continue;
+    ++run_frames;
+    close += std::abs(cadence[i] - true_cadence) <= 0.1 * true_cadence;
+    if (i + 1 == truth.size())
+      std::printf("running cadence at the end: %.1f steps/min decoded, %.1f true\n", cadence[i],
+                  true_cadence);
+  }
+  ASSERT_GT(run_frames, 50);
+  std::printf("running cadence within 10 %% of the truth on %d of %d frames\n", close, run_frames);
+  EXPECT_GE(double(close) / run_frames, 0.9);
 }

@@ -24,6 +24,8 @@ G_BEGIN_DECLS
  * @joints3d: world positions of the decoded pose's joints, metres (world frame, Z up), indexed
  *   by #GstLocoJoint
  * @joints2d: the same joints projected into the frame, pixels of the frame the meta is on
+ * @cadence: steps per minute, from how fast the decided phase turned over the last two seconds;
+ *   0 when standing and in the first half second of a walk or run
  *
  * The decision of the decoder for one track in one frame: the mode (a classification) and the
  * pose as keypoints with skeleton pairs (gst_loco_skeleton_get_pairs()).
@@ -37,6 +39,7 @@ typedef struct {
   gfloat confidence;
   gfloat joints3d[GST_LOCO_N_JOINTS][3];
   gfloat joints2d[GST_LOCO_N_JOINTS][2];
+  gfloat cadence;
 } GstLocoState;
 
 #define GST_TYPE_LOCO_STATE (gst_loco_state_get_type ())
