@@ -52,6 +52,14 @@ scene_fps() {
   echo "${fps:-25}"
 }
 
+# chain_props SCENE ELEMENT: the properties SCENE's .chain file (beside it, if any) gives
+# ELEMENT, from its lines "ELEMENT: PROPS" (the settings a scene needs, e.g. treadmill footage).
+chain_props() {
+  chain="${1%.json}.chain"
+  [ -f "$chain" ] || return 0
+  sed -n "s/^$2:[[:space:]]*//p" "$chain" | tr '\n' ' '
+}
+
 # run_chain SCENE_DIR LOG: the whole chain on a scene folder's video, gst-launch's output in LOG;
 # writes decode-lat0.jsonl, decode-offline.jsonl, decode-default.jsonl,
 # decode-offline-smooth.jsonl (and decode-compare.jsonl) into SCENE_DIR.
@@ -60,13 +68,15 @@ run_chain() {
   chain_log=$2
   compare=""
   [ -z "${DECODE_BENCH_COMPARE:-}" ] ||
-    compare="t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode $DECODE_BENCH_COMPARE json-location=$d/decode-compare.jsonl ! fakesink"
-  # shellcheck disable=SC2086 # $compare is words of the pipeline
+    compare="t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode $decoder_props $DECODE_BENCH_COMPARE json-location=$d/decode-compare.jsonl ! fakesink"
+  # shellcheck disable=SC2086 # $compare and the scene's properties are words of the pipeline
   if ! gst-launch-1.0 -q filesrc location="$d/video.avi" ! decodebin ! videoconvert ! \
-    bgsub ! humantrack camera="$d/camera.yml" ! motionflow ! tee name=t \
+    bgsub $bgsub_props ! humantrack camera="$d/camera.yml" $humantrack_props ! motionflow ! \
+    tee name=t \
     t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode latency=0 \
+    $decoder_props \
     json-location="$d/decode-lat0.jsonl" offline-json-location="$d/decode-offline.jsonl" ! fakesink \
-    t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode \
+    t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode $decoder_props \
     json-location="$d/decode-default.jsonl" smooth-phase=true \
     offline-json-location="$d/decode-offline-smooth.jsonl" ! fakesink $compare \
     >"$chain_log" 2>&1; then
@@ -108,6 +118,11 @@ for scene in "$@"; do
   [ "$have_decoder" = yes ] || { status=3; continue; }
   rm -f "$dir"/decode-lat0.jsonl "$dir"/decode-offline.jsonl "$dir"/decode-default.jsonl \
     "$dir"/decode-offline-smooth.jsonl "$dir"/decode-compare.jsonl
+  bgsub_props=$(chain_props "$scene" bgsub)
+  humantrack_props=$(chain_props "$scene" humantrack)
+  decoder_props=$(chain_props "$scene" locomotiondecode)
+  [ -z "$bgsub_props$humantrack_props$decoder_props" ] ||
+    echo "(with the scene's settings: bgsub $bgsub_props; humantrack $humantrack_props; locomotiondecode $decoder_props)"
   if ! run_chain "$dir" "$dir/decode.log"; then
     status=1
     continue

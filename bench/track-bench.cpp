@@ -4,6 +4,8 @@
 // median ground-position, speed and height errors (never tune parameters on these scenes).
 // Usage: locomotion-track-bench [--bgsub=PROPS] [--humantrack=PROPS] OUT_DIR SCENE.json...
 //   PROPS: element properties as on a gst-launch line, e.g. --bgsub="shadow-correlation=0".
+// A scene NAME.json with a NAME.chain beside it adds the properties that file gives its elements
+// (lines "bgsub: PROPS", "humantrack: PROPS"; # starts a comment), after the options' own.
 #include "loco_test_utils.hpp"
 
 #include <gst/gst.h>
@@ -15,10 +17,23 @@
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <string>
 #include <vector>
 
 namespace fs = std::filesystem;
+
+// The properties the scene's .chain file (beside it, if any) gives an element, space-separated.
+static std::string chain_props(const std::string &scene, const std::string &element)
+{
+  std::ifstream in(fs::path(scene).replace_extension(".chain"));
+  std::string line, props;
+  const std::string key = element + ":";
+  while (std::getline(in, line))
+    if (line.rfind(key, 0) == 0)
+      props += " " + line.substr(key.size());
+  return props;
+}
 
 int main(int argc, char **argv)
 {
@@ -54,7 +69,8 @@ int main(int argc, char **argv)
       const auto t0 = std::chrono::steady_clock::now();
       const auto seen =
           loco_test::run_tracking_chain((dir / "video.avi").string(), (dir / "camera.yml").string(),
-                                        humantrack_props, error, bgsub_props);
+                                        humantrack_props + chain_props(args[a], "humantrack"),
+                                        error, bgsub_props + chain_props(args[a], "bgsub"));
       const double secs =
           std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       if (!error.empty() || seen.size() != truth.size())
