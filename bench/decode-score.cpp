@@ -34,8 +34,19 @@ const char *const kUsage =
 
 const char *const kHeader =
     "| run | scored | mode % | phase median | phase p90 | exact % | ±1 % | ±2 % | half-cycle | "
-    "confidence ≥ 0.8: right % (n) | unmatched | confusion (true W R S: decoded w/r/s) |\n"
-    "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|\n";
+    "confidence ≥ 0.8: right % (n) | unmatched | confusion (true W R S: decoded w/r/s) | "
+    "cadence within 10 % (n) |\n"
+    "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|---:|\n";
+
+// "93.1 (248)", or "–" where the decoded file has no cadence (the truth scored against itself).
+std::string cadence_text(const locomotion::DecodeScores &s)
+{
+  if (s.cadence.count == 0)
+    return "–";
+  char text[64];
+  std::snprintf(text, sizeof text, "%.1f (%d)", 100 * s.cadence.within10, s.cadence.count);
+  return text;
+}
 
 int usage_error(const std::string &msg)
 {
@@ -108,10 +119,11 @@ int main(int argc, char **argv)
       sure_right += s.confidence_right[b];
     }
     std::printf(
-        "| %s | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %d | %.1f (%d) | %d | %s |\n",
+        "| %s | %d | %.1f | %.1f | %.1f | %.1f | %.1f | %.1f | %d | %.1f (%d) | %d | %s | %s |\n",
         label.c_str(), s.scored, 100 * s.mode_accuracy, s.phase.median, s.phase.p90,
         100 * s.phase.exact, 100 * s.phase.within1, 100 * s.phase.within2, s.phase.half_cycle,
-        sure > 0 ? 100.0 * sure_right / sure : 0.0, sure, s.unmatched, confusion_text(s).c_str());
+        sure > 0 ? 100.0 * sure_right / sure : 0.0, sure, s.unmatched, confusion_text(s).c_str(),
+        cadence_text(s).c_str());
   } catch (const std::exception &e) {
     std::fprintf(stderr, "locomotion-decode-score: %s (truth %s, decoded %s)\n", e.what(),
                  truth_path.c_str(), decoded_path.c_str());

@@ -17,47 +17,43 @@ CadenceMeter::CadenceMeter(int window_frames, int min_frames)
                                 "min_frames (>= 2), got " +
                                 std::to_string(window_frames) + " and " +
                                 std::to_string(min_frames));
-  phase_.assign(size_t(window_), 0.0);
+  step_.assign(size_t(window_), 0.0);
 }
 
 double CadenceMeter::push(std::int64_t frame, bool moving, double phi, double fps)
 {
   if (!moving || !std::isfinite(phi)) {
-    count_ = 0;
+    active_ = false;
     return 0;
   }
-  double phase = phi;
-  if (count_ > 0 && frame == last_frame_ + 1) {
-    // The shortest way round from the last phase: a person does not turn half a cycle in a frame.
-    double step = phi - (last_phase_ - std::floor(last_phase_));
-    step -= std::round(step);
-    phase = last_phase_ + step;
+  if (!active_ || frame != last_frame_ + 1) {
+    active_ = true;
+    count_ = next_ = kept_ = 0;
+    sum_ = 0;
   } else {
-    count_ = 0;
-    next_ = 0;
+    // The shortest way round from the last phase: a person does not turn half a cycle in a frame.
+    double step = phi - last_phase_;
+    step -= std::round(step);
+    // More than a quarter of a cycle is the decision jumping (the legs swapped), not the person
+    // moving: it is left out of the rate.
+    const double kept = std::abs(step) <= 0.25 ? step : NAN;
+    if (count_ == window_ && !std::isnan(step_[size_t(next_)])) { // the oldest step leaves
+      sum_ -= step_[size_t(next_)];
+      --kept_;
+    }
+    step_[size_t(next_)] = kept;
+    next_ = (next_ + 1) % window_;
+    count_ = std::min(count_ + 1, window_);
+    if (!std::isnan(kept)) {
+      sum_ += kept;
+      ++kept_;
+    }
   }
   last_frame_ = frame;
-  last_phase_ = phase;
-  phase_[size_t(next_)] = phase;
-  next_ = (next_ + 1) % window_;
-  count_ = std::min(count_ + 1, window_);
-  if (count_ < min_frames_)
+  last_phase_ = phi;
+  if (kept_ + 1 < min_frames_)
     return 0;
-  // Least-squares slope through (k, phase_k), k = 0 oldest .. count_ - 1 newest.
-  const int first = (next_ - count_ + window_) % window_;
-  const double mean_k = 0.5 * (count_ - 1);
-  double mean_p = 0;
-  for (int k = 0; k < count_; ++k)
-    mean_p += phase_[size_t((first + k) % window_)];
-  mean_p /= count_;
-  double skk = 0, skp = 0;
-  for (int k = 0; k < count_; ++k) {
-    const double dk = k - mean_k;
-    skk += dk * dk;
-    skp += dk * (phase_[size_t((first + k) % window_)] - mean_p);
-  }
-  const double cycles_per_s = skp / skk * fps;
-  return std::max(0.0, 120.0 * cycles_per_s); // two steps per cycle, 60 s per minute
+  return std::max(0.0, 120.0 * sum_ / kept_ * fps); // two steps per cycle, 60 s per minute
 }
 
 } // namespace locomotion

@@ -130,8 +130,12 @@ DecodeScores score_decoding(const std::vector<TruthFrame> &truth,
   DecodeScores s;
   AssignmentSolver solver;
   std::map<int, int> first_seen; // decoded id -> first frame it appears in
-  std::vector<double> phase_errors;
-  int mode_right = 0, exact = 0, within1 = 0, within2 = 0;
+  std::vector<double> phase_errors, cadence_errors;
+  int mode_right = 0, exact = 0, within1 = 0, within2 = 0, cadence_close = 0;
+  // The true cadence of each person, measured as the decoder measures its own.
+  std::map<int, CadenceMeter> true_cadence;
+  const int cadence_window = std::max(2, int(std::lround(2.0 * p.fps)));
+  const int cadence_min = std::clamp(int(std::lround(0.5 * p.fps)), 2, cadence_window);
   for (size_t f = 0; f < truth.size(); ++f) {
     const TruthFrame &tf = truth[f];
     const TruthFrame &df = decoded[f];
@@ -140,6 +144,10 @@ DecodeScores score_decoding(const std::vector<TruthFrame> &truth,
     const std::vector<int> match = match_tracks(tf, df, p.match_distance_m, solver);
     for (size_t i = 0; i < tf.tracks.size(); ++i) {
       const TruthTrack &t = tf.tracks[i];
+      auto meter = true_cadence.find(t.id);
+      if (meter == true_cadence.end())
+        meter = true_cadence.emplace(t.id, CadenceMeter(cadence_window, cadence_min)).first;
+      const double cadence = meter->second.push(tf.frame, t.mode != Mode::Stand, t.phi, p.fps);
       if (t.visible < p.min_visible)
         continue;
       const auto ch = changes.find(t.id);
@@ -170,6 +178,10 @@ DecodeScores score_decoding(const std::vector<TruthFrame> &truth,
       within1 += e <= 1;
       within2 += e <= 2;
       s.phase.half_cycle += e == kPhases / 2;
+      if (cadence > 0 && std::isfinite(d.cadence)) {
+        cadence_errors.push_back(std::abs(d.cadence - cadence));
+        cadence_close += cadence_errors.back() <= 0.1 * cadence;
+      }
     }
   }
   s.mode_accuracy = s.scored > 0 ? double(mode_right) / s.scored : 0.0;
@@ -180,6 +192,11 @@ DecodeScores score_decoding(const std::vector<TruthFrame> &truth,
     s.phase.exact = double(exact) / s.phase.count;
     s.phase.within1 = double(within1) / s.phase.count;
     s.phase.within2 = double(within2) / s.phase.count;
+  }
+  s.cadence.count = int(cadence_errors.size());
+  if (s.cadence.count > 0) {
+    s.cadence.median_error = quantile(cadence_errors, 0.5);
+    s.cadence.within10 = double(cadence_close) / s.cadence.count;
   }
   return s;
 }

@@ -135,6 +135,7 @@ TruthFrame parse_truth_line(const std::string &text, const std::string &source, 
     tr.confidence = get_number(t, "confidence", source, line);
     tr.phi = optional_number(t, "phi", 0.0, source, line);
     tr.visible = optional_number(t, "visible", 1.0, source, line);
+    tr.cadence = optional_number(t, "cadence", NAN, source, line);
     if (t.contains("joints2d")) {
       const json &js = t["joints2d"];
       if (!js.is_array() || js.size() != size_t(kJointCount))

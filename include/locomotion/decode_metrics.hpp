@@ -3,6 +3,7 @@
 // accuracy, the walk/run/stand confusion matrix and the circular phase error.
 #pragma once
 
+#include "locomotion/cadence.hpp"
 #include "locomotion/synth_truth.hpp"
 #include "locomotion/tracker_assignment.hpp"
 
@@ -32,6 +33,15 @@ struct PhaseErrorStats {
   int half_cycle = 0;            // frames with an error of exactly 8: the legs swapped
 };
 
+// Decoded cadence against the true one, over the scored walking and running frames whose mode is
+// right, once the truth's cadence is known (CadenceMeter over the true phase, as the decoder
+// measures its own) and where the decoded line has a cadence.
+struct CadenceStats {
+  int count = 0;
+  double median_error = 0; // steps per minute
+  double within10 = 0;     // fraction within 10 % of the true cadence
+};
+
 // Scores over all scored person-frames.
 struct DecodeScores {
   int scored = 0;           // matched, scored person-frames
@@ -40,6 +50,7 @@ struct DecodeScores {
   // [true mode][decoded mode], in Mode order: walk, run, stand.
   std::array<std::array<int, kModeCount>, kModeCount> confusion{};
   PhaseErrorStats phase;
+  CadenceStats cadence;
   // Reliability of the decoded confidence: per bin of 0.1, the scored frames whose confidence
   // fell in it and how many of them had the true mode.
   std::array<int, 10> confidence_count{}, confidence_right{};

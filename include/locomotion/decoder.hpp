@@ -124,7 +124,7 @@ struct DecodedTrack {
   double phi = 0;              // continuous phase in [0, 1) (0 standing)
   double confidence = 0;       // posterior of the decided mode at its frame (any phase)
   double phase_confidence = 0; // posterior of the decided state (mode and phase)
-  // Steps per minute, from how fast the decided phase turned over the last 2 s (CadenceMeter);
+  // Steps per minute, from how fast the decided phase moved over the last 2 s (CadenceMeter);
   // 0 standing, and in a walk or run's first half second.
   double cadence = 0;
   Pose joints3d;                                 // world metres

@@ -34,6 +34,9 @@ struct TruthTrack {
   double phi = 0;                                // continuous phase in [0, 1)
   std::array<cv::Point2d, kJointCount> joints2d; // canonical joints (Joint order), pixels
   double visible = 1.0; // fraction of the body's pixels seen (in frame, not occluded)
+  // Steps per minute, as the decoder's output gives it ("cadence"); NaN where the line has none
+  // (truth files: score_decoding measures the true cadence from phi).
+  double cadence = NAN;
 };
 
 // All people of one frame.

@@ -216,3 +216,32 @@ TEST(DecodeMetrics, RejectsMissingFramesOtherNumberingAndBadParameters)
   p.change_window_s = NAN;
   EXPECT_THROW(score_decoding(truth, truth, p), std::invalid_argument);
 }
+
+// A walker at 1.5 cycles per second (180 steps per minute) for 4 s at 25 fps: decoded cadence
+// scored against the true one, measured from the true phase once half a second of it has come.
+TEST(DecodeMetrics, CadenceAgainstTheTruePhase)
+{
+  const double fps = 25;
+  std::vector<TruthFrame> truth = empty_frames(100), decoded = empty_frames(100);
+  for (int f = 0; f < 100; ++f) {
+    TruthTrack t = person(1, Mode::Walk, 0, {0, 5});
+    t.phi = std::fmod(1.5 * f / fps, 1.0);
+    t.phase = int(t.phi * 16);
+    t.state = state_of(Mode::Walk, t.phase);
+    truth[size_t(f)].tracks.push_back(t);
+    TruthTrack d = t;
+    d.id = 7;
+    // Right (within 10 %) in the first half, 20 % fast in the second.
+    d.cadence = f < 50 ? 185.0 : 216.0;
+    decoded[size_t(f)].tracks.push_back(d);
+  }
+  DecodeScoreParams p;
+  p.fps = fps;
+  const DecodeScores s = score_decoding(truth, decoded, p);
+  // Scored from frame 25 (the track's first second); the true cadence is known by then.
+  EXPECT_EQ(s.cadence.count, 75);
+  EXPECT_NEAR(s.cadence.within10, 25.0 / 75.0, 1e-12);
+  EXPECT_NEAR(s.cadence.median_error, 36.0, 1e-6);
+  // A decoded file without cadence (the truth itself) scores none.
+  EXPECT_EQ(score_decoding(truth, truth, p).cadence.count, 0);
+}
