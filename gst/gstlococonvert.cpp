@@ -243,6 +243,7 @@ loco_state_to_overlay (const GstLocoState &s, locomotion::OverlayPerson &op)
   op.phase = (int)s.phase;
   op.state = (int)s.state;
   op.confidence = s.confidence;
+  op.cadence = s.cadence;
   op.has_pose = true;
   static_assert ((int)GST_LOCO_N_JOINTS == locomotion::kJointCount, "one joint order");
   for (int j = 0; j < locomotion::kJointCount; j++) {

@@ -70,6 +70,9 @@ void overlay_label(const OverlayPerson &p, std::string &out)
     std::snprintf(buf, sizeof buf, "%d", p.id);
   else if (p.mode == Mode::Stand)
     std::snprintf(buf, sizeof buf, "%d stand %.2f", p.id, p.confidence);
+  else if (p.cadence > 0)
+    std::snprintf(buf, sizeof buf, "%d %s %c%d %.2f %.0f/min", p.id, mode_name(p.mode),
+                  mode_info(p.mode).letter, p.phase + 1, p.confidence, p.cadence);
   else
     std::snprintf(buf, sizeof buf, "%d %s %c%d %.2f", p.id, mode_name(p.mode),
                   mode_info(p.mode).letter, p.phase + 1, p.confidence);

@@ -26,6 +26,7 @@ struct OverlayPerson {
   int phase = 0;           // 0-15 within the mode
   int state = kStandState; // 0-32
   double confidence = 0;   // 0..1
+  double cadence = 0;      // steps per minute; 0: unknown (not drawn)
   bool has_pose = false;
   std::array<cv::Point2f, kJointCount> joints2d{}; // frame pixels, Joint order
   std::array<cv::Point3f, kJointCount> joints3d{}; // world metres, Z up, Joint order

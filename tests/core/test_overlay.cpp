@@ -270,6 +270,9 @@ TEST(OverlayLabel, SaysIdModePhaseAndConfidence)
   p.phase = 1;
   overlay_label(p, s);
   EXPECT_EQ(s, "3 run R2 0.87");
+  p.cadence = 161.6; // steps per minute, once the decoder knows it
+  overlay_label(p, s);
+  EXPECT_EQ(s, "3 run R2 0.87 162/min");
   p.mode = Mode::Stand;
   p.confidence = 0.95;
   overlay_label(p, s);
