@@ -92,6 +92,7 @@ enum {
   PROP_OFFLINE_JSON_LOCATION,
   PROP_SMOOTH_PHASE,
   PROP_BVH_LOCATION,
+  PROP_SILHOUETTE_WEIGHT,
 };
 
 #define DEFAULT_PROP_LATENCY 12
@@ -101,6 +102,7 @@ enum {
 #define DEFAULT_PROP_SPEED_WEIGHT 0.1
 #define DEFAULT_PROP_STAND_TEMPLATE TRUE
 #define DEFAULT_PROP_SMOOTH_PHASE FALSE
+#define DEFAULT_PROP_SILHOUETTE_WEIGHT 0.0
 
 /* Held frames are whole video frames (1.3 MB each on vtest.avi, 3 to 8 MB at 1080p): at most
  * this many seconds of the capture rate are held (never fewer than the default latency), which
@@ -150,6 +152,7 @@ struct GstLocomotionDecodePrivate {
   double speed_weight = DEFAULT_PROP_SPEED_WEIGHT;
   bool stand_template = DEFAULT_PROP_STAND_TEMPLATE;
   bool smooth_phase = DEFAULT_PROP_SMOOTH_PHASE;
+  double silhouette_weight = DEFAULT_PROP_SILHOUETTE_WEIGHT;
 
   /* Set up at start. */
   std::unique_ptr<locomotion::LocomotionModel> model;
@@ -181,9 +184,10 @@ struct GstLocomotionDecodePrivate {
   gint64 first_frame = 0;
   std::map<int, locomotion::Mode> last_mode;
   bool warned_no_tracks = false, warned_no_flow = false, warned_camera = false;
-  bool warned_bad_track = false, warned_latency = false;
+  bool warned_bad_track = false, warned_latency = false, warned_no_mask = false;
   /* Per-frame scratch, reused. */
   std::vector<locomotion::FlowField> flows;
+  locomotion::ForegroundMask fg; /* bgsub's mask, copied (with a silhouette weight) */
   std::vector<locomotion::TrackObservation> observations;
   std::vector<GstLocoState> states;
   std::vector<locomotion::DecodedFrame> decided;
@@ -375,6 +379,21 @@ gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
           "the decoded poses) as BVH; %u in the name is replaced by the track id (without %u, "
           "-ID is put before the extension); unset: none",
           NULL, ready));
+  /**
+   * GstLocomotionDecode:silhouette-weight:
+   *
+   * How much the legs' silhouette counts for the phase of a person walking along the line of
+   * sight.
+   */
+  g_object_class_install_property (gobject_class, PROP_SILHOUETTE_WEIGHT,
+      g_param_spec_double ("silhouette-weight", "Silhouette weight",
+          "Weight of the silhouette term: the foreground of bgsub's mask over the legs' box "
+          "against each phase's template silhouette (feet apart or together, which foot is "
+          "lower), for the phase only, never the mode. It counts this much walking toward or "
+          "away from the camera, where the legs' flow is small, and falls with the cosine "
+          "squared of the angle between heading and line of sight to nothing side-on; 0: off "
+          "(the mask is not read)",
+          0.0, 100.0, DEFAULT_PROP_SILHOUETTE_WEIGHT, ready));
 
   gst_element_class_set_static_metadata (element_class, "Locomotion decoder", "Analyzer/Video",
       "Decodes walk, run or stand, the gait phase and the 3D pose of each tracked person from "
@@ -483,6 +502,9 @@ gst_locomotion_decode_set_property (
     case PROP_BVH_LOCATION:
       set_path (p->bvh_path, value);
       break;
+    case PROP_SILHOUETTE_WEIGHT:
+      p->silhouette_weight = g_value_get_double (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -537,6 +559,9 @@ gst_locomotion_decode_get_property (
       break;
     case PROP_BVH_LOCATION:
       get_path (p->bvh_path, value);
+      break;
+    case PROP_SILHOUETTE_WEIGHT:
+      g_value_set_double (value, p->silhouette_weight);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -790,6 +815,7 @@ gst_locomotion_decode_stop (GstLocomotionDecode *self)
   p->pts_of_frame.clear ();
   p->last_mode.clear ();
   p->warned_no_tracks = p->warned_no_flow = p->warned_camera = p->warned_bad_track = false;
+  p->warned_no_mask = false;
   p->warned_latency = false;
   if (p->json.is_open ())
     p->json.close ();
@@ -898,6 +924,7 @@ gst_locomotion_decode_setup (GstLocomotionDecode *self)
     params.speed.enabled = p->speed_prior;
     params.speed_window_s = p->speed_window;
     params.speed.weight = p->speed_weight;
+    params.silhouette_weight = p->silhouette_weight;
     params.stand = p->stand_template ? locomotion::StandLikelihood::StillTemplate
                                      : locomotion::StandLikelihood::Fixed;
     params.keep_sequence = !p->offline_path.empty () || !p->bvh_path.empty ();
@@ -942,6 +969,37 @@ gst_locomotion_decode_setup (GstLocomotionDecode *self)
   return true;
 }
 
+/* With a silhouette weight: bgsub's mask of this buffer into p->fg (its storage reused), TRUE
+ * when there is one. */
+static bool
+gst_locomotion_decode_read_mask (GstLocomotionDecode *self, GstBuffer *buf)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  if (!(p->decoder->params ().silhouette_weight > 0))
+    return false;
+  const GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta (buf);
+  GstMapInfo map = GST_MAP_INFO_INIT;
+  if (!meta || !meta->mask || !gst_buffer_map (meta->mask, &map, GST_MAP_READ)) {
+    if (!p->warned_no_mask)
+      GST_ELEMENT_WARNING (self, STREAM, FAILED, ("locomotiondecode got no foreground mask."),
+          ("silhouette-weight is set but the buffer has no GstLocoMaskMeta: put bgsub before "
+           "locomotiondecode. The phase is decided from the flow alone."));
+    p->warned_no_mask = true;
+    return false;
+  }
+  bool ok = map.size >= (gsize)meta->mask_stride * meta->mask_height;
+  if (ok) {
+    cv::Mat ((int)meta->mask_height, (int)meta->mask_width, CV_8UC1, map.data, meta->mask_stride)
+        .copyTo (p->fg.mask);
+    gdouble sx = 1, sy = 1;
+    gst_loco_mask_meta_get_scale (meta, &sx, &sy);
+    p->fg.scale_x = sx;
+    p->fg.scale_y = sy;
+  }
+  gst_buffer_unmap (meta->mask, &map);
+  return ok;
+}
+
 /* The observations of this buffer's confirmed and lost tracks. */
 static void
 gst_locomotion_decode_observe (GstLocomotionDecode *self, GstBuffer *buf)
@@ -964,6 +1022,7 @@ gst_locomotion_decode_observe (GstLocomotionDecode *self, GstBuffer *buf)
          "flow only the speed tells walking from standing."));
     p->warned_no_flow = true;
   }
+  const bool have_mask = gst_locomotion_decode_read_mask (self, buf);
   GstMapInfo map = GST_MAP_INFO_INIT;
   const bool mapped = flow && flow->data && gst_buffer_map (flow->data, &map, GST_MAP_READ);
   if (p->flows.size () < tracks->n_tracks)
@@ -989,6 +1048,8 @@ gst_locomotion_decode_observe (GstLocomotionDecode *self, GstBuffer *buf)
     locomotion::FlowField &f = p->flows[p->observations.size ()];
     if (field && loco_flow_field_from_meta (flow, map, (guint)(field - flow->fields), f))
       o.flow = &f;
+    if (have_mask)
+      o.mask = &p->fg;
     p->observations.push_back (o);
   }
   if (mapped)

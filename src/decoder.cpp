@@ -48,6 +48,52 @@ std::array<double, kStates> template_log_likelihood(const TemplateMatch *match,
   return ll;
 }
 
+double silhouette_weight(const Camera &camera, const Eigen::Vector2d &ground, double heading,
+                         double weight)
+{
+  if (!(weight > 0))
+    return 0.0;
+  const Eigen::Vector2d sight = ground - camera.centre().head<2>();
+  const double n = sight.norm();
+  if (!(n > 1e-9) || !std::isfinite(heading))
+    return weight;
+  const double c = (std::cos(heading) * sight.x() + std::sin(heading) * sight.y()) / n;
+  return weight * c * c;
+}
+
+void add_silhouette_log_likelihood(std::array<double, kStates> &ll, const TemplateMatch &match,
+                                   double weight, const DecoderParams &params)
+{
+  if (!(weight > 0) || match.silhouette_samples < params.min_samples)
+    return;
+  const double k = weight / (2.0 * params.sigma * params.sigma);
+  for (const ModeInfo &m : kModes) {
+    if (!m.cyclic())
+      continue;
+    const int first = state_of(m.mode, 0);
+    // A state without a distance counts as the worst fit there can be (1).
+    auto d2 = [&](int p) {
+      const double d = match.silhouette[size_t(first + p)];
+      return std::isfinite(d) ? d * d : 1.0;
+    };
+    double best = INFINITY;
+    for (int p = 0; p < m.phases; ++p)
+      best = std::min(best, d2(p));
+    // The Gaussian divided by its mean over the mode's phases (taken about the best, so that
+    // exp cannot underflow): a ratio whose mean over the phases is 1 moves belief between the
+    // phases of a mode and not between modes. Taken relative to the best phase alone instead
+    // (every other phase only loses), walking lost to standing: vtest 0-399 walk/stand balanced
+    // accuracy 0.969 at weight 1 but 0.5 % of walking called standing (0.3 %), and 6 walking
+    // frames of other_subject_10fps decided standing.
+    double mean = 0;
+    for (int p = 0; p < m.phases; ++p)
+      mean += std::exp(-k * (d2(p) - best));
+    const double log_mean = std::log(mean / m.phases) - k * best;
+    for (int p = 0; p < m.phases; ++p)
+      ll[size_t(first + p)] += -k * d2(p) - log_mean;
+  }
+}
+
 std::array<double, kStates> state_log_likelihood(const TemplateMatch *match, double speed,
                                                  const SpeedPrior &prior,
                                                  const DecoderParams &params)
@@ -318,6 +364,8 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
       p.height = std::clamp(t.height, 1.0, 2.3);
       p.foot_px = t.foot_px;
       ts.match = templates_.match(camera_, p, *t.flow);
+      if (params_.silhouette_weight > 0 && t.mask)
+        ts.match = templates_.match_silhouette(*t.mask);
       ts.has_match = true;
       match = &ts.match;
     } else {
@@ -326,8 +374,13 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
     // The template evidence now (the flow lives only during this call); the speed's once the
     // frames after this one have come.
     Sample sample;
-    if (!t.lost)
+    if (!t.lost) {
       sample.template_ll = template_log_likelihood(match, params_);
+      if (match)
+        add_silhouette_log_likelihood(
+            sample.template_ll, *match,
+            silhouette_weight(camera_, t.ground, t.heading, params_.silhouette_weight), params_);
+    }
     sample.ground = t.ground;
     sample.tracker_speed = t.speed;
     sample.lost = t.lost;

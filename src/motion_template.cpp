@@ -391,6 +391,9 @@ const TemplateMatch &MotionTemplates::match(const Camera &camera, const Template
     box = cv::Rect(x0, y0, x1 - x0 + 1, y1 - y0 + 1) & cv::Rect(cv::Point(0, 0), image);
   }
   match_.legs_box = box;
+  match_.silhouette.fill(kNaN);
+  match_.silhouette_samples = 0;
+  match_.silhouette_offset = cv::Point(0, 0);
 
   // Ω: the observed grid samples inside the box.
   const cv::Rect &region = observed.region;
@@ -519,6 +522,109 @@ const TemplateMatch &MotionTemplates::match(const Camera &camera, const Template
     match_.counted[size_t(s)] = counts_[best_o * kTemplates + size_t(s)];
   }
   return match_;
+}
+
+const TemplateMatch &MotionTemplates::match_silhouette(const ForegroundMask &fg)
+{
+  if (fg.mask.type() != CV_8UC1)
+    throw std::invalid_argument("MotionTemplates::match_silhouette: the mask must be CV_8UC1");
+  match_.silhouette.fill(kNaN);
+  match_.silhouette_samples = 0;
+  match_.silhouette_offset = cv::Point(0, 0);
+  const cv::Rect box = match_.legs_box;
+  if (box.empty() || fg.mask.empty())
+    return match_;
+  // A grid of at most about kSilhouetteSamples over the box: a 25 px person is sampled at every
+  // pixel, a 400 px one every few pixels, for the same cost per track.
+  constexpr double kSilhouetteSamples = 1600;
+  const int step = std::max(1, int(std::ceil(std::sqrt(double(box.area()) / kSilhouetteSamples))));
+  const int cols = (box.width + step - 1) / step, rows = (box.height + step - 1) / step;
+  const size_t n = size_t(cols) * size_t(rows);
+  const int reach = int(std::ceil(params_.align_search_px / step));
+  // The shift is searched both ways, not only along the heading as for the flow: for someone
+  // walking along the line of sight the heading is up and down the image, and the tracker's
+  // ground error across it moves the whole silhouette sideways by pixels where the legs are a
+  // few pixels apart (bench/tuning/toward_away_tune, the scene's true masks and the tracker's
+  // placements, 0.28 m off on average: the best template's phase within ±2 of the truth on 47 %
+  // of walking frames searching along the heading, 76 % searching both ways; 94 % at the true
+  // placement).
+  offsets_.clear();
+  offsets_.push_back(cv::Point(0, 0));
+  for (int dy = -reach; dy <= reach; ++dy)
+    for (int dx = -reach; dx <= reach; ++dx)
+      if (dx != 0 || dy != 0)
+        offsets_.push_back(cv::Point(dx, dy));
+  const int pad = reach;
+  const int wcols = cols + 2 * pad, wrows = rows + 2 * pad;
+  const size_t wn = size_t(wcols) * size_t(wrows);
+  reserve(std::max(n, wn));
+  if (fg_.size() < wn)
+    fg_.resize(wn);
+  // The foreground on the widened grid (outside the mask: background).
+  const int mw = fg.mask.cols, mh = fg.mask.rows;
+  for (int r = 0; r < wrows; ++r) {
+    const int y = box.y + (r - pad) * step;
+    const int my = int(std::floor(y * fg.scale_y));
+    const std::uint8_t *row = my >= 0 && my < mh ? fg.mask.ptr<std::uint8_t>(my) : nullptr;
+    for (int c = 0; c < wcols; ++c) {
+      const int mx = int(std::floor((box.x + (c - pad) * step) * fg.scale_x));
+      fg_[size_t(r) * size_t(wcols) + size_t(c)] =
+          row && mx >= 0 && mx < mw && row[mx] == 255 ? 1 : 0;
+    }
+  }
+  const size_t n_off = offsets_.size();
+  fg_count_.assign(n_off, 0);
+  for (size_t o = 0; o < n_off; ++o)
+    for (int r = 0; r < rows; ++r)
+      for (int c = 0; c < cols; ++c)
+        fg_count_[o] +=
+            fg_[size_t(r + pad + offsets_[o].y) * size_t(wcols) + size_t(c + pad + offsets_[o].x)];
+  sil_.assign(n_off * kTemplates, kNaN);
+  for (int s = 0; s < kTemplates; ++s) {
+    rasterise(s, box.x, box.y, step, cols, rows);
+    const size_t n_touched = touched_.size();
+    for (size_t j = 0; j < n_touched; ++j) {
+      const int t = touched_[j];
+      touched_at_[j] = (t / cols + pad) * wcols + (t % cols + pad);
+    }
+    for (size_t o = 0; o < n_off; ++o) {
+      const int shift = offsets_[o].y * wcols + offsets_[o].x;
+      int both = 0;
+      for (size_t j = 0; j < n_touched; ++j)
+        both += fg_[size_t(touched_at_[j] + shift)];
+      const double total = double(n_touched) + double(fg_count_[o]);
+      // 1 − Dice: 0 where template and foreground coincide, 1 where they do not meet.
+      sil_[o * kTemplates + size_t(s)] = total > 0 ? 1.0 - 2.0 * both / total : kNaN;
+    }
+  }
+  size_t best_o = 0;
+  double best_d = std::numeric_limits<double>::infinity();
+  for (size_t o = 0; o < n_off; ++o)
+    for (int s = 0; s < kTemplates; ++s)
+      if (sil_[o * kTemplates + size_t(s)] < best_d) {
+        best_d = sil_[o * kTemplates + size_t(s)];
+        best_o = o;
+      }
+  for (int s = 0; s < kTemplates; ++s)
+    match_.silhouette[size_t(s)] = sil_[best_o * kTemplates + size_t(s)];
+  match_.silhouette_samples = int(n);
+  match_.silhouette_offset = cv::Point(offsets_[best_o].x * step, offsets_[best_o].y * step);
+  return match_;
+}
+
+void MotionTemplates::render_silhouette(const Camera &camera, const TemplatePlacement &place,
+                                        int state, const cv::Rect &region, cv::Mat &out)
+{
+  check_state(state);
+  check_placement(place);
+  project_state(camera, place, state, feet_shift(camera, place));
+  out.create(std::max(0, region.height), std::max(0, region.width), CV_8UC1);
+  const size_t n = size_t(out.rows) * size_t(out.cols);
+  reserve(n);
+  rasterise(state, region.x, region.y, 1, out.cols, out.rows);
+  for (int r = 0; r < out.rows; ++r)
+    for (int c = 0; c < out.cols; ++c)
+      out.at<std::uint8_t>(r, c) = covered_[size_t(r) * size_t(out.cols) + size_t(c)] ? 255 : 0;
 }
 
 void MotionTemplates::render(const Camera &camera, const TemplatePlacement &place, int state,

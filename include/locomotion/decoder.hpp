@@ -71,6 +71,10 @@ struct DecoderParams {
   // 95.5, 95.9, 96.1, 96.1, 93.3 %; transitions_tune 94.2, 92.9, 98.1, 98.1, 98.1 %;
   // other_subject_10fps 97.8, 100, 100, 100, 93.3 %; walk_run_tune 100, 98.6, 98.6, 98.6, 98.6 %;
   // vtest 0-399 walk/stand balanced accuracy 0.952, 0.963, 0.968, 0.956, 0.971.
+  // Weight of the silhouette term (add_silhouette_log_likelihood) for a person walking along
+  // the camera's line of sight; it falls with cos² of the angle between the heading and the line
+  // of sight, to nothing side-on, where the flow says more. 0: off (no mask is read).
+  double silhouette_weight = 0;
   SpeedPriorParams speed = [] {
     SpeedPriorParams p;
     p.tracker_noise_sd = 0.3;
@@ -91,6 +95,8 @@ struct TrackObservation {
   double heading = 0;                                 // radians from +X towards +Y
   cv::Point2d foot_px{NAN, NAN};                      // the feet as the tracker sees them
   const FlowField *flow = nullptr; // observed flow of the track this frame, or none
+  // The frame's foreground (bgsub's mask), or none: read only with a silhouette weight.
+  const ForegroundMask *mask = nullptr;
   // The tracker did not see the person this frame (its position is a prediction): the frame
   // carries no evidence (the chain's prior moves the phase on), and it is not reported, so a
   // coasting track is neither decoded nor drawn as a person.
@@ -120,6 +126,21 @@ struct DecodedFrame {
 // evidence, without a match or with fewer than min_samples valid samples).
 std::array<double, kStates> template_log_likelihood(const TemplateMatch *match,
                                                     const DecoderParams &params);
+
+// The weight of the silhouette term for a person at `ground` (m) heading `heading` seen from
+// `camera`: weight × cos² of the angle between the heading and the line of sight on the ground
+// (camera centre to person), so `weight` walking toward or away from the camera, 0 side-on.
+double silhouette_weight(const Camera &camera, const Eigen::Vector2d &ground, double heading,
+                         double weight);
+
+// Adds the silhouette term to the walk/run states' log-likelihoods: a Gaussian in the silhouette
+// distance with the flow's σ, counted `weight` times, −weight · D² / (2σ²), less the log of its
+// mean over the mode's 16 phases. It says which phase more than which mode: for a belief spread
+// over a mode's phases the mode's likelihood is unchanged, and the balance of walking, running
+// and standing stays with the flow, the still template and the speed. Nothing without
+// silhouette distances or with fewer than min_samples samples.
+void add_silhouette_log_likelihood(std::array<double, kStates> &ll, const TemplateMatch &match,
+                                   double weight, const DecoderParams &params);
 
 // Adds log P(v | mode(q)) to every state's log-likelihood.
 void add_speed_log_likelihood(std::array<double, kStates> &ll, double speed,

@@ -36,6 +36,14 @@ struct TemplatePlacement {
   cv::Point2d foot_px{NAN, NAN};
 };
 
+// The foreground of a frame as bgsub labels it: a pixel is the person's where it is 255 (shadow,
+// 127, and background, 0, are not). The mask may be coarser than the frame: frame pixel (x, y)
+// is mask pixel (x · scale_x, y · scale_y).
+struct ForegroundMask {
+  cv::Mat mask; // CV_8UC1
+  double scale_x = 1, scale_y = 1;
+};
+
 // The per-sample term of the template distance (Equ. 2), for observed v and model m.
 enum class TemplateDistance {
   // The paper's |v − m| / (|v||m|), made defined near zero: ε·|v − m| / (max(|v|, ε)·max(|m|, ε)).
@@ -107,6 +115,13 @@ struct TemplateMatch {
   double still_distance = NAN;
   cv::Rect legs_box; // the legs' bounding box in the image (px)
   cv::Point offset;  // the alignment shift found by the search (px; observed = template + offset)
+  // Silhouette distance of each state (MotionTemplates::match_silhouette): 1 − Dice overlap of
+  // the template's limbs and the foreground over the legs' box, in [0, 1]; NaN until measured.
+  // Where the flow says little (a person walking along the line of sight), what changes with the
+  // phase is the legs' shape: feet apart or together, which foot is lower in the image.
+  std::array<double, kCycleStates> silhouette{};
+  int silhouette_samples = 0;  // grid samples of the legs' box it was measured on
+  cv::Point silhouette_offset; // its own alignment shift (px; observed = template + offset)
   // The state of the smallest D (ties: the lower state), -1 when no D is finite.
   int best() const;
 };
@@ -140,6 +155,19 @@ public:
   // non-finite ground/velocity/heading, or an observed field whose sizes do not agree.
   const TemplateMatch &match(const Camera &camera, const TemplatePlacement &place,
                              const FlowField &observed);
+
+  // The silhouette distances of the 32 templates against a foreground mask, written into the
+  // match of the last match() call (the templates stay projected, feet aligned, as it placed
+  // them). Sampled on a grid over the legs' box of at most about 1600 samples, with a shift
+  // searched up to align_search_px in both image directions (one shift for every state, the
+  // one where the best state fits best). A mask that is not CV_8UC1 throws
+  // std::invalid_argument.
+  const TemplateMatch &match_silhouette(const ForegroundMask &fg);
+
+  // The template's silhouette of one walk/run state (0..31) on the pixels of `region`: 255 where
+  // a limb covers the pixel, else 0 (the complement of match_silhouette, for tests and figures).
+  void render_silhouette(const Camera &camera, const TemplatePlacement &place, int state,
+                         const cv::Rect &region, cv::Mat &out);
 
   // The model flow of one walk/run state (0..31) sampled on grid (region, step): valid where a
   // limb covers the sample. Throws std::invalid_argument for a state outside 0..31 or step < 1.
@@ -197,6 +225,9 @@ private:
   std::vector<int> base_count_;
   std::vector<double> distances_;
   std::vector<int> counts_;
+  std::vector<std::uint8_t> fg_; // foreground on the silhouette grid, widened by the reach
+  std::vector<int> fg_count_;    // per offset: foreground samples of the legs' box
+  std::vector<double> sil_;      // per offset × state: silhouette distances
   TemplateMatch match_;
 };
 

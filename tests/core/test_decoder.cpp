@@ -959,3 +959,53 @@ TEST(Decoder, ConfidenceIsTheModePosterior)
     }
   }
 }
+
+// The silhouette counts in full walking straight toward or away from the camera and not at all
+// side-on (cos² of the angle between heading and line of sight).
+TEST(Decoder, SilhouetteWeightFollowsTheLineOfSight)
+{
+  const Camera cam = test_camera(); // at the origin, looking along +Y
+  const Eigen::Vector2d ahead(0, 8);
+  EXPECT_NEAR(silhouette_weight(cam, ahead, -M_PI / 2, 2.0), 2.0, 1e-9); // toward
+  EXPECT_NEAR(silhouette_weight(cam, ahead, M_PI / 2, 2.0), 2.0, 1e-9);  // away
+  EXPECT_NEAR(silhouette_weight(cam, ahead, 0, 2.0), 0.0, 1e-9);         // across
+  EXPECT_NEAR(silhouette_weight(cam, ahead, M_PI / 4, 2.0), 1.0, 1e-9);
+  EXPECT_DOUBLE_EQ(silhouette_weight(cam, ahead, -M_PI / 2, 0.0), 0.0);
+  // Off to the side the line of sight turns with the person's position.
+  EXPECT_NEAR(silhouette_weight(cam, Eigen::Vector2d(8, 8), M_PI / 4, 1.0), 1.0, 1e-9);
+}
+
+// The silhouette term moves belief between a mode's phases, not between modes: per mode the
+// mean of its likelihood ratio over the 16 phases is 1, the best-fitting phase gains, standing
+// is untouched; without distances, or with too few samples, nothing is added.
+TEST(Decoder, SilhouetteTermSaysWhichPhaseNotWhichMode)
+{
+  DecoderParams params;
+  TemplateMatch m;
+  m.silhouette_samples = 500;
+  for (int q = 0; q < kCycleStates; ++q)
+    m.silhouette[size_t(q)] = 0.3 + 0.02 * std::abs(phase_of(q) - 5);
+  m.silhouette[20] = kNaN; // a running state without a distance
+  std::array<double, kStates> ll{};
+  add_silhouette_log_likelihood(ll, m, 1.0, params);
+  for (Mode mode : {Mode::Walk, Mode::Run}) {
+    double mean = 0;
+    for (int p = 0; p < kPhases; ++p)
+      mean += std::exp(ll[size_t(state_of(mode, p))]) / kPhases;
+    EXPECT_NEAR(mean, 1.0, 1e-9) << mode_name(mode);
+    EXPECT_GT(ll[size_t(state_of(mode, 5))], 0.0);
+    for (int p = 0; p < kPhases; ++p)
+      if (p != 5) {
+        EXPECT_LT(ll[size_t(state_of(mode, p))], ll[size_t(state_of(mode, 5))]);
+      }
+  }
+  EXPECT_LT(ll[20], ll[21]) << "no distance counts as the worst fit";
+  EXPECT_DOUBLE_EQ(ll[size_t(kStandState)], 0.0);
+
+  std::array<double, kStates> none{};
+  add_silhouette_log_likelihood(none, m, 0.0, params);
+  m.silhouette_samples = params.min_samples - 1;
+  add_silhouette_log_likelihood(none, m, 1.0, params);
+  for (double v : none)
+    EXPECT_DOUBLE_EQ(v, 0.0);
+}

@@ -430,6 +430,163 @@ TEST(MotionTemplates, BestTemplateFollowsTheTruePhaseOfARenderedWalk)
   EXPECT_GE(near_fraction[1], 0.6);
 }
 
+// Walking straight at the camera, 9 m in front of it: the flow along the line of sight is small,
+// the legs' silhouette is what changes.
+TemplatePlacement toward_placement()
+{
+  TemplatePlacement p;
+  p.ground = Eigen::Vector2d(0.2, 9.0);
+  p.velocity = Eigen::Vector2d(0.0, -1.3);
+  p.heading = -M_PI / 2;
+  p.height = 1.75;
+  return p;
+}
+
+// A field over the whole frame with no valid vector: match() then only projects the templates
+// and finds the legs' box, which match_silhouette() works on.
+FlowField empty_field(const Camera &cam)
+{
+  FlowField f;
+  f.region = cv::Rect(cv::Point(0, 0), cam.image_size());
+  f.step = 4;
+  f.cols = (f.region.width + 3) / 4;
+  f.rows = (f.region.height + 3) / 4;
+  f.vectors.assign(size_t(f.cols) * size_t(f.rows), cv::Point2f(0, 0));
+  f.valid.assign(f.vectors.size(), 0);
+  return f;
+}
+
+// The silhouette of a walking state, rendered as a whole-frame foreground mask, is recognised:
+// its own template fits exactly (distance 0) and best, walking toward the camera and across.
+TEST(MotionTemplates, SilhouetteOfARenderedTemplateFindsIt)
+{
+  REQUIRE_MODEL(model);
+  const Camera cam = test_camera();
+  MotionTemplates templates(model, 25);
+  const FlowField none = empty_field(cam);
+  for (const TemplatePlacement &place : {toward_placement(), test_placement()})
+    for (int state : {0, 3, 8, 11, 20}) {
+      ForegroundMask fg;
+      templates.render_silhouette(cam, place, state, cv::Rect(cv::Point(0, 0), cam.image_size()),
+                                  fg.mask);
+      ASSERT_GT(cv::countNonZero(fg.mask), 100);
+      templates.match(cam, place, none);
+      const TemplateMatch &m = templates.match_silhouette(fg);
+      EXPECT_GT(m.silhouette_samples, 200);
+      EXPECT_NEAR(m.silhouette[size_t(state)], 0.0, 1e-9) << "state " << state;
+      EXPECT_EQ(m.silhouette_offset, cv::Point(0, 0));
+      for (int s = 0; s < kCycleStates; ++s)
+        if (s != state && mode_of(s) == mode_of(state)) {
+          EXPECT_GT(m.silhouette[size_t(s)], m.silhouette[size_t(state)]) << s << " vs " << state;
+        }
+    }
+}
+
+// Toward the camera the phases half a cycle apart (the other foot forward) are told apart: the
+// silhouette of each walking phase is nearer its own template than the one 8 phases on, and a
+// mask 4 px to the side of the placement (two samples of the silhouette grid, 2 px at this size)
+// is found by the shift search.
+TEST(MotionTemplates, SilhouetteTellsTheLegsApartTowardTheCamera)
+{
+  REQUIRE_MODEL(model);
+  const Camera cam = test_camera();
+  MotionTemplates templates(model, 25);
+  const TemplatePlacement place = toward_placement();
+  const FlowField none = empty_field(cam);
+  for (int phase = 0; phase < kPhases; ++phase) {
+    ForegroundMask fg;
+    templates.render_silhouette(cam, place, phase, cv::Rect(cv::Point(0, 0), cam.image_size()),
+                                fg.mask);
+    cv::Mat shifted = cv::Mat::zeros(fg.mask.size(), CV_8UC1);
+    fg.mask(cv::Rect(0, 0, fg.mask.cols - 4, fg.mask.rows))
+        .copyTo(shifted(cv::Rect(4, 0, fg.mask.cols - 4, fg.mask.rows)));
+    fg.mask = shifted;
+    templates.match(cam, place, none);
+    const TemplateMatch &m = templates.match_silhouette(fg);
+    EXPECT_EQ(m.silhouette_offset, cv::Point(4, 0)) << "phase " << phase;
+    EXPECT_NEAR(m.silhouette[size_t(phase)], 0.0, 1e-9) << "phase " << phase;
+    const int other = (phase + kPhases / 2) % kPhases;
+    EXPECT_GT(m.silhouette[size_t(other)], 0.05) << "phase " << phase << " vs " << other;
+  }
+}
+
+// The silhouette of a rendered walk toward the camera (the generator's true masks, templates
+// placed at the true position) picks the true phase: against the ground truth.
+TEST(MotionTemplates, BestSilhouetteFollowsTheTruePhaseOfARenderedWalkTowardTheCamera)
+{
+  REQUIRE_MODEL(model);
+  REQUIRE_MOCAP();
+  const Scene scene = parse_scene(R"({
+    "camera": {"focal_length_px": 500, "camera_height_m": 4.0, "tilt_deg": 22},
+    "resolution": [320, 240], "fps": 25, "duration": 2.4, "seed": 8,
+    "people": [{"id": 1, "height": 1.75, "start": [0.3, 11.0], "heading_deg": -90,
+                "segments": [{"mode": "walk", "duration": 2.4}]}]
+  })",
+                                  ".", "toward scene");
+  const fs::path out =
+      fs::temp_directory_path() / ("silhouette-test-" + std::to_string(::getpid()));
+  RenderOptions options;
+  options.masks = true;
+  const RenderReport report = render_scene(scene, out.string(), options);
+  const std::vector<TruthFrame> truth = read_truth(report.truth);
+  MotionTemplates templates(model, scene.fps);
+  const FlowField none = empty_field(scene.camera);
+  int frames = 0, within1 = 0, half = 0;
+  for (size_t i = 0; i < truth.size(); ++i) {
+    if (truth[i].tracks.empty())
+      continue;
+    const TruthTrack &t = truth[i].tracks[0];
+    char name[32];
+    std::snprintf(name, sizeof name, "%06zu.png", i);
+    const cv::Mat labels = cv::imread((out / "masks" / name).string(), cv::IMREAD_GRAYSCALE);
+    ASSERT_FALSE(labels.empty()) << name;
+    ForegroundMask fg;
+    fg.mask = labels == t.id;
+    TemplatePlacement place;
+    place.ground = t.ground;
+    place.velocity = t.speed * Eigen::Vector2d(std::cos(t.heading), std::sin(t.heading));
+    place.heading = t.heading;
+    place.height = t.height;
+    templates.match(scene.camera, place, none);
+    const TemplateMatch &m = templates.match_silhouette(fg);
+    int best = 0;
+    for (int p = 1; p < kPhases; ++p)
+      if (m.silhouette[size_t(p)] < m.silhouette[size_t(best)])
+        best = p;
+    const int d = std::abs(best - t.phase) % kPhases;
+    const int e = std::min(d, kPhases - d);
+    ++frames;
+    within1 += e <= 1;
+    half += e == kPhases / 2;
+  }
+  fs::remove_all(out);
+  ASSERT_GT(frames, 50);
+  std::printf("toward the camera: %d frames, best silhouette within ±1 phase %.3f, %d half a "
+              "cycle off\n",
+              frames, double(within1) / frames, half);
+  EXPECT_GE(double(within1) / frames, 0.75);
+  EXPECT_LE(half, frames / 20);
+}
+
+TEST(MotionTemplates, SilhouetteNeedsAByteMask)
+{
+  REQUIRE_MODEL(model);
+  const Camera cam = test_camera();
+  MotionTemplates templates(model, 25);
+  templates.match(cam, toward_placement(), empty_field(cam));
+  ForegroundMask fg;
+  fg.mask = cv::Mat::zeros(480, 640, CV_32F);
+  EXPECT_THROW(templates.match_silhouette(fg), std::invalid_argument);
+  // An empty mask is no evidence, and a mask with nobody in it fits no template.
+  fg.mask = cv::Mat();
+  EXPECT_EQ(templates.match_silhouette(fg).silhouette_samples, 0);
+  EXPECT_TRUE(std::isnan(templates.match_silhouette(fg).silhouette[0]));
+  fg.mask = cv::Mat::zeros(480, 640, CV_8UC1);
+  const TemplateMatch &m = templates.match_silhouette(fg);
+  EXPECT_GT(m.silhouette_samples, 0);
+  EXPECT_DOUBLE_EQ(m.silhouette[4], 1.0);
+}
+
 TEST(MotionTemplates, BadInputIsRejectedClearly)
 {
   REQUIRE_MODEL(model);

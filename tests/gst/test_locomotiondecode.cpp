@@ -181,6 +181,49 @@ TEST(LocomotionDecode, SpeedWindowAndStandTemplateReadBack)
   }
 }
 
+// silhouette-weight: off by default, read back as set, documented; with a weight the decoder
+// reads bgsub's mask, and says once when there is none (the phase then comes from the flow).
+TEST(LocomotionDecode, SilhouetteWeightReadsTheMaskOrWarnsOnce)
+{
+  for (const auto &[props, want] :
+       {std::tuple{"", 0.0}, std::tuple{"silhouette-weight=1.5", 1.5}}) {
+    Harness t(props);
+    GstElement *e = gst_harness_find_element(t.h, "locomotiondecode");
+    ASSERT_NE(e, nullptr);
+    gdouble weight = -1;
+    g_object_get(e, "silhouette-weight", &weight, NULL);
+    EXPECT_DOUBLE_EQ(weight, want) << props;
+    GParamSpec *spec = g_object_class_find_property(G_OBJECT_GET_CLASS(e), "silhouette-weight");
+    ASSERT_NE(spec, nullptr);
+    EXPECT_NE(std::string(g_param_spec_get_blurb(spec)).find("line of sight"), std::string::npos);
+    gst_object_unref(e);
+  }
+  for (const bool with_mask : {false, true}) {
+    Harness t("latency=2 silhouette-weight=1");
+    gst_harness_set_src_caps_str(t.h, kCaps);
+    for (int i = 0; i < 10; ++i) {
+      GstBuffer *buf = frame(i);
+      if (with_mask) {
+        GstBuffer *mask = gst_buffer_new_allocate(nullptr, kWidth * kHeight, nullptr);
+        gst_buffer_memset(mask, 0, GST_LOCO_MASK_BACKGROUND, kWidth * kHeight);
+        gst_buffer_add_loco_mask_meta(buf, mask, kWidth, kHeight, kWidth, kWidth, kHeight);
+        gst_buffer_unref(mask);
+      }
+      ASSERT_EQ(gst_harness_push(t.h, buf), GST_FLOW_OK);
+    }
+    ASSERT_TRUE(gst_harness_push_event(t.h, gst_event_new_eos()));
+    EXPECT_EQ(gst_harness_buffers_received(t.h), 10u);
+    // The frames carry no flow (one warning for that); without a mask, one more.
+    EXPECT_EQ(t.count(GST_MESSAGE_WARNING), with_mask ? 1 : 2) << "mask " << with_mask;
+    EXPECT_EQ(t.count(GST_MESSAGE_ERROR), 0);
+    GstBuffer *b = gst_harness_pull(t.h);
+    const GstLocoStateMeta *m = gst_buffer_get_loco_state_meta(b);
+    ASSERT_NE(m, nullptr);
+    EXPECT_EQ(m->n_states, 1u);
+    gst_buffer_unref(b);
+  }
+}
+
 // The latency query adds the held frames' duration; latency=0 holds nothing.
 TEST(LocomotionDecode, AnswersTheLatencyQuery)
 {
