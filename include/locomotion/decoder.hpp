@@ -73,7 +73,11 @@ struct DecoderParams {
   // vtest 0-399 walk/stand balanced accuracy 0.952, 0.963, 0.968, 0.956, 0.971.
   // Weight of the silhouette term (add_silhouette_log_likelihood) for a person walking along
   // the camera's line of sight; it falls with cos² of the angle between the heading and the line
-  // of sight, to nothing side-on, where the flow says more. 0: off (no mask is read).
+  // of sight, to nothing side-on, where the flow says more. 0: off (no mask is read). Off by
+  // default: it helps the model's own walkers and not others. Phases within ±2 at weight 0, 1,
+  // 2 on bench/tuning/toward_away_tune (CMU walkers of the model) 73.5, 84.4, 85.5 %; on
+  // toward_away_other_tune (Xia walkers, not in the model) 70.5, 76.9, 65.1 %; on the
+  // benchmark toward_away_640 (other people, never tuned on) 57.6, 54.4, 49.9 %.
   double silhouette_weight = 0;
   SpeedPriorParams speed = [] {
     SpeedPriorParams p;

@@ -568,6 +568,35 @@ TEST(MotionTemplates, BestSilhouetteFollowsTheTruePhaseOfARenderedWalkTowardTheC
   EXPECT_LE(half, frames / 20);
 }
 
+// Like match(), the silhouette allocates nothing once its buffers have grown.
+TEST(MotionTemplates, SilhouetteAllocatesNothingAfterTheFirstCall)
+{
+  REQUIRE_MODEL(model);
+  const Camera cam = test_camera();
+  MotionTemplates templates(model, 25);
+  TemplatePlacement place = toward_placement();
+  const FlowField none = empty_field(cam);
+  ForegroundMask fg;
+  templates.render_silhouette(cam, place, 6, cv::Rect(cv::Point(0, 0), cam.image_size()), fg.mask);
+  templates.match(cam, place, none);
+  templates.match_silhouette(fg);
+  const long before = g_allocations.load();
+  for (int i = 0; i < 10; ++i) {
+    place.ground.y() -= 0.05; // coming nearer, a little larger each frame
+    templates.match(cam, place, none);
+    templates.match_silhouette(fg);
+  }
+  // Nearer, the legs' box grows: the buffers grow once or twice, then no more.
+  const long grown = g_allocations.load();
+  for (int i = 0; i < 10; ++i) {
+    place.ground.x() += 0.01;
+    templates.match(cam, place, none);
+    templates.match_silhouette(fg);
+  }
+  EXPECT_EQ(g_allocations.load() - grown, 0);
+  EXPECT_LT(grown - before, 40);
+}
+
 TEST(MotionTemplates, SilhouetteNeedsAByteMask)
 {
   REQUIRE_MODEL(model);
