@@ -6,7 +6,8 @@ toward or away from the camera, 90 side-on), per age of the decoded track and pe
 ground point. Walking truth frames are matched to the nearest decoded track within 1 m, as
 locomotion-decode-score does, and the first second of every decoded track is left out; a
 frame's phase is scored where the decoded mode is walking too (circular error, in phases).
-Unmatched frames (the tracker lost the person, or is more than 1 m off) are counted, not scored.
+Unmatched frames (the tracker lost the person, or is more than 1 m off) and frames in a decoded
+track's first second are counted, not scored.
 Only the standard library: runs wherever the benchmarks do.
 
 usage: bench/phase-by-angle.py SCENE_DIR DECODED.jsonl [--fps F]
@@ -45,10 +46,10 @@ def within(errors, n):
     return 100.0 * sum(e <= n for e in errors) / len(errors) if errors else 0.0
 
 
-def line(label, total, unmatched, errors):
+def line(label, total, unmatched, young, errors):
     if not errors:
-        return f"| {label} | {total} | {unmatched} | 0 | | | |"
-    return (f"| {label} | {total} | {unmatched} | {len(errors)} | {within(errors, 1):.1f} % | "
+        return f"| {label} | {total} | {unmatched} | {young} | 0 | | | |"
+    return (f"| {label} | {total} | {unmatched} | {young} | {len(errors)} | {within(errors, 1):.1f} % | "
             f"{within(errors, 2):.1f} % | {sum(e == PHASES // 2 for e in errors)} |")
 
 
@@ -68,7 +69,9 @@ def main():
     if len(truth) != len(found):
         sys.exit(f"phase-by-angle.py: {len(truth)} truth frames but {len(found)} decoded")
     first = {}
-    rows = []  # person, angle (deg), age (s), ground error (m) or None, phase error or None
+    # person, angle (deg), age (s), ground error (m) (both None: unmatched), phase error or None,
+    # in the decoded track's first second
+    rows = []
     for tf, df in zip(truth, found):
         for d in df['tracks']:
             first.setdefault(d['id'], df['frame'])
@@ -86,27 +89,30 @@ def main():
                 if j not in taken and dist <= best_d:
                     best, best_d = j, dist
             if best is None:
-                rows.append((t['id'], angle, None, None, None))
+                rows.append((t['id'], angle, None, None, None, False))
                 continue
             taken.add(best)
             d = df['tracks'][best]
             age = (df['frame'] - first[d['id']]) / fps
             if age < 1.0:
+                rows.append((t['id'], angle, age, best_d, None, True))
                 continue
             error = None
             if d['mode'] == 'walk':
                 e = abs(t['phase'] - d['phase']) % PHASES
                 error = min(e, PHASES - e)
-            rows.append((t['id'], angle, age, best_d, error))
+            rows.append((t['id'], angle, age, best_d, error, False))
 
-    head = "| {} | walking frames | unmatched | phase scored | ±1 | ±2 | half-cycle |\n|---|---:|---:|---:|---:|---:|---:|"
+    head = ("| {} | walking frames | unmatched | first second | phase scored | ±1 | ±2 | "
+            "half-cycle |\n|---|---:|---:|---:|---:|---:|---:|---:|")
 
     def table(title, groups):
         print(f"\n{head.format(title)}")
         for label, sel in groups:
             sel = list(sel)
             errors = [r[4] for r in sel if r[4] is not None]
-            print(line(label, len(sel), sum(r[2] is None for r in sel), errors))
+            print(line(label, len(sel), sum(r[2] is None for r in sel), sum(r[5] for r in sel),
+                       errors))
 
     people = sorted({r[0] for r in rows})
     # Lists, not generators: each group must be filtered with its own bounds.
@@ -115,7 +121,7 @@ def main():
     table("angle to the line of sight",
           [(f"{lo}-{lo + 15}°", [r for r in rows if lo <= r[1] < lo + 15])
            for lo in range(0, 90, 15)])
-    seen = [r for r in rows if r[2] is not None]
+    seen = [r for r in rows if r[2] is not None and not r[5]]
     table("age of the decoded track",
           [(label, [r for r in seen if lo <= r[2] < hi])
            for label, lo, hi in (("1-2 s", 1, 2), ("2-4 s", 2, 4), ("4 s and more", 4, math.inf))])
