@@ -93,6 +93,7 @@ enum {
   PROP_SMOOTH_PHASE,
   PROP_BVH_LOCATION,
   PROP_SILHOUETTE_WEIGHT,
+  PROP_HEADING_SEARCH,
 };
 
 #define DEFAULT_PROP_LATENCY 12
@@ -103,6 +104,7 @@ enum {
 #define DEFAULT_PROP_STAND_TEMPLATE TRUE
 #define DEFAULT_PROP_SMOOTH_PHASE FALSE
 #define DEFAULT_PROP_SILHOUETTE_WEIGHT 0.0
+#define DEFAULT_PROP_HEADING_SEARCH 0.0
 
 /* Held frames are whole video frames (1.3 MB each on vtest.avi, 3 to 8 MB at 1080p): at most
  * this many seconds of the capture rate are held (never fewer than the default latency), which
@@ -153,6 +155,7 @@ struct GstLocomotionDecodePrivate {
   bool stand_template = DEFAULT_PROP_STAND_TEMPLATE;
   bool smooth_phase = DEFAULT_PROP_SMOOTH_PHASE;
   double silhouette_weight = DEFAULT_PROP_SILHOUETTE_WEIGHT;
+  double heading_search = DEFAULT_PROP_HEADING_SEARCH;
 
   /* Set up at start. */
   std::unique_ptr<locomotion::LocomotionModel> model;
@@ -394,6 +397,20 @@ gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
           "squared of the angle between heading and line of sight to nothing side-on; 0: off "
           "(the mask is not read)",
           0.0, 100.0, DEFAULT_PROP_SILHOUETTE_WEIGHT, ready));
+  /**
+   * GstLocomotionDecode:heading-search:
+   *
+   * How far (degrees) the templates are also turned from the tracker's heading.
+   */
+  g_object_class_install_property (gobject_class, PROP_HEADING_SEARCH,
+      g_param_spec_double ("heading-search", "Heading search",
+          "Also draw the templates turned this many degrees either way from the tracker's "
+          "heading, and take each frame's evidence at the heading whose best template fits the "
+          "legs' flow best: the tracker's heading, from its filtered velocity, is 8-12 degrees "
+          "off on average (23-40 at the 90th percentile) for people walking toward or away from "
+          "the camera. Costs two more "
+          "template matches per track and frame; 0: the tracker's heading only",
+          0.0, 45.0, DEFAULT_PROP_HEADING_SEARCH, ready));
 
   gst_element_class_set_static_metadata (element_class, "Locomotion decoder", "Analyzer/Video",
       "Decodes walk, run or stand, the gait phase and the 3D pose of each tracked person from "
@@ -505,6 +522,9 @@ gst_locomotion_decode_set_property (
     case PROP_SILHOUETTE_WEIGHT:
       p->silhouette_weight = g_value_get_double (value);
       break;
+    case PROP_HEADING_SEARCH:
+      p->heading_search = g_value_get_double (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -562,6 +582,9 @@ gst_locomotion_decode_get_property (
       break;
     case PROP_SILHOUETTE_WEIGHT:
       g_value_set_double (value, p->silhouette_weight);
+      break;
+    case PROP_HEADING_SEARCH:
+      g_value_set_double (value, p->heading_search);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -925,6 +948,7 @@ gst_locomotion_decode_setup (GstLocomotionDecode *self)
     params.speed_window_s = p->speed_window;
     params.speed.weight = p->speed_weight;
     params.silhouette_weight = p->silhouette_weight;
+    params.heading_search_deg = p->heading_search;
     params.stand = p->stand_template ? locomotion::StandLikelihood::StillTemplate
                                      : locomotion::StandLikelihood::Fixed;
     params.keep_sequence = !p->offline_path.empty () || !p->bvh_path.empty ();

@@ -117,6 +117,13 @@ void add_speed_log_likelihood(std::array<double, kStates> &ll, double speed,
 namespace
 {
 
+// The smallest template distance of a match (infinite when none is finite).
+double best_distance(const TemplateMatch &m)
+{
+  const int b = m.best();
+  return b >= 0 ? m.distance[size_t(b)] : INFINITY;
+}
+
 // The speed over samples [lo, hi] of a track: the slope of a least-squares line through the
 // ground positions of the samples that were seen, in m/s; NaN with fewer than two of them.
 template <typename Samples>
@@ -156,6 +163,10 @@ LocomotionDecoder::LocomotionDecoder(const LocomotionModel &model, const Camera 
     throw std::invalid_argument(
         "LocomotionDecoder: speed_window_s must be 0 or more seconds, got " +
         std::to_string(params.speed_window_s));
+  if (!(params.heading_search_deg >= 0) || !(params.heading_search_deg <= 90))
+    throw std::invalid_argument("LocomotionDecoder: heading_search_deg must be 0 to 90 degrees, "
+                                "got " +
+                                std::to_string(params.heading_search_deg));
   if (!(params.sigma > 0))
     throw std::invalid_argument("LocomotionDecoder: sigma must be positive, got " +
                                 std::to_string(params.sigma));
@@ -364,6 +375,25 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
       p.height = std::clamp(t.height, 1.0, 2.3);
       p.foot_px = t.foot_px;
       ts.match = templates_.match(camera_, p, *t.flow);
+      if (params_.heading_search_deg > 0) {
+        // The templates turned either way too; the heading whose best template fits best wins
+        // (the tracker's own on ties).
+        const double tracked = p.heading, turn = params_.heading_search_deg * M_PI / 180.0;
+        double chosen = tracked, fit = best_distance(ts.match);
+        for (double heading : {tracked - turn, tracked + turn}) {
+          p.heading = heading;
+          const TemplateMatch &turned = templates_.match(camera_, p, *t.flow);
+          if (best_distance(turned) < fit) {
+            fit = best_distance(turned);
+            chosen = heading;
+            ts.match = turned;
+          }
+        }
+        // The silhouette reads the templates where the last match() placed them.
+        p.heading = chosen;
+        if (params_.silhouette_weight > 0 && t.mask && chosen != tracked + turn)
+          ts.match = templates_.match(camera_, p, *t.flow);
+      }
       if (params_.silhouette_weight > 0 && t.mask)
         ts.match = templates_.match_silhouette(*t.mask);
       ts.has_match = true;

@@ -79,6 +79,13 @@ struct DecoderParams {
   // toward_away_other_tune (Xia walkers, not in the model) 70.5, 76.9, 65.1 %; on the
   // benchmark toward_away_640 (other people, never tuned on) 57.6, 54.4, 49.9 %.
   double silhouette_weight = 0;
+  // The templates are also drawn turned this far (degrees) either way from the tracker's
+  // heading, and the heading whose best template fits the flow best is kept for that frame's
+  // evidence: a tracker's heading comes from its filtered velocity and is off by 8-12° on
+  // average (a 90th percentile of 23-40°) for people walking along the line of sight
+  // (bench/tuning/toward_away_*), where the depth of their feet is measured worst. 0: the
+  // tracker's heading only (one match instead of three).
+  double heading_search_deg = 0;
   SpeedPriorParams speed = [] {
     SpeedPriorParams p;
     p.tracker_noise_sd = 0.3;

@@ -1009,3 +1009,49 @@ TEST(Decoder, SilhouetteTermSaysWhichPhaseNotWhichMode)
   for (double v : none)
     EXPECT_DOUBLE_EQ(v, 0.0);
 }
+
+// heading-search: a person whose legs move as the templates turned 20° from the tracker's heading
+// are drawn is fitted exactly with the search and not without it; out-of-range turns are refused.
+TEST(Decoder, HeadingSearchFitsAPersonTheTrackerSeesTurned)
+{
+  REQUIRE_MODEL(model);
+  const Camera cam = test_camera();
+  TrackObservation t;
+  t.id = 1;
+  t.ground = Eigen::Vector2d(0.3, 8.0);
+  t.velocity = Eigen::Vector2d(0.0, -1.3); // toward the camera, as the tracker has it
+  t.speed = 1.3;
+  t.heading = -M_PI / 2;
+  t.height = 1.75;
+  t.bbox = cv::Rect(260, 200, 60, 150);
+  const int state = 5;
+  TemplatePlacement truth;
+  truth.ground = t.ground;
+  truth.velocity = t.velocity;
+  truth.heading = t.heading + 20.0 * M_PI / 180.0; // where the person really walks
+  truth.height = t.height;
+  MotionTemplates render(model, kFps);
+  FlowField observed;
+  render.render(cam, truth, state, cv::Rect(160, 120, 320, 330), 2, observed);
+  t.flow = &observed;
+
+  for (const double search : {0.0, 20.0}) {
+    DecoderParams params;
+    params.heading_search_deg = search;
+    LocomotionDecoder decoder(model, cam, kFps, params);
+    decoder.push(0, {t});
+    const TemplateMatch *m = decoder.last_match(1);
+    ASSERT_NE(m, nullptr);
+    if (search > 0) {
+      EXPECT_EQ(m->best(), state);
+      EXPECT_NEAR(m->distance[size_t(state)], 0.0, 1e-9);
+    } else {
+      EXPECT_GT(m->distance[size_t(state)], 0.05);
+    }
+  }
+  for (const double bad : {-1.0, 91.0, kNaN}) {
+    DecoderParams params;
+    params.heading_search_deg = bad;
+    EXPECT_THROW(LocomotionDecoder(model, cam, kFps, params), std::invalid_argument) << bad;
+  }
+}

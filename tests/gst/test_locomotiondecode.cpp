@@ -181,18 +181,19 @@ TEST(LocomotionDecode, SpeedWindowAndStandTemplateReadBack)
   }
 }
 
-// silhouette-weight: off by default, read back as set, documented; with a weight the decoder
+// silhouette-weight and heading-search: off by default, read back as set; with a weight the decoder
 // reads bgsub's mask, and says once when there is none (the phase then comes from the flow).
 TEST(LocomotionDecode, SilhouetteWeightReadsTheMaskOrWarnsOnce)
 {
   for (const auto &[props, want] :
-       {std::tuple{"", 0.0}, std::tuple{"silhouette-weight=1.5", 1.5}}) {
+       {std::tuple{"", 0.0}, std::tuple{"silhouette-weight=1.5 heading-search=20", 1.5}}) {
     Harness t(props);
     GstElement *e = gst_harness_find_element(t.h, "locomotiondecode");
     ASSERT_NE(e, nullptr);
-    gdouble weight = -1;
-    g_object_get(e, "silhouette-weight", &weight, NULL);
+    gdouble weight = -1, turn = -1;
+    g_object_get(e, "silhouette-weight", &weight, "heading-search", &turn, NULL);
     EXPECT_DOUBLE_EQ(weight, want) << props;
+    EXPECT_DOUBLE_EQ(turn, want == 0 ? 0.0 : 20.0) << props;
     GParamSpec *spec = g_object_class_find_property(G_OBJECT_GET_CLASS(e), "silhouette-weight");
     ASSERT_NE(spec, nullptr);
     EXPECT_NE(std::string(g_param_spec_get_blurb(spec)).find("line of sight"), std::string::npos);
