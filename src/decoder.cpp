@@ -49,6 +49,52 @@ std::array<double, kStates> template_log_likelihood(const TemplateMatch *match,
   return ll;
 }
 
+double silhouette_weight(const Camera &camera, const Eigen::Vector2d &ground, double heading,
+                         double weight)
+{
+  if (!(weight > 0))
+    return 0.0;
+  const Eigen::Vector2d sight = ground - camera.centre().head<2>();
+  const double n = sight.norm();
+  if (!(n > 1e-9) || !std::isfinite(heading))
+    return weight;
+  const double c = (std::cos(heading) * sight.x() + std::sin(heading) * sight.y()) / n;
+  return weight * c * c;
+}
+
+void add_silhouette_log_likelihood(std::array<double, kStates> &ll, const TemplateMatch &match,
+                                   double weight, const DecoderParams &params)
+{
+  if (!(weight > 0) || match.silhouette_samples < params.min_samples)
+    return;
+  const double k = weight / (2.0 * params.sigma * params.sigma);
+  for (const ModeInfo &m : kModes) {
+    if (!m.cyclic())
+      continue;
+    const int first = state_of(m.mode, 0);
+    // A state without a distance counts as the worst fit there can be (1).
+    auto d2 = [&](int p) {
+      const double d = match.silhouette[size_t(first + p)];
+      return std::isfinite(d) ? d * d : 1.0;
+    };
+    double best = INFINITY;
+    for (int p = 0; p < m.phases; ++p)
+      best = std::min(best, d2(p));
+    // The Gaussian divided by its mean over the mode's phases (taken about the best, so that
+    // exp cannot underflow): a ratio whose mean over the phases is 1 moves belief between the
+    // phases of a mode and not between modes. Taken relative to the best phase alone instead
+    // (every other phase only loses), walking lost to standing: vtest 0-399 walk/stand balanced
+    // accuracy 0.969 at weight 1 but 0.5 % of walking called standing (0.3 %), and 6 walking
+    // frames of other_subject_10fps decided standing.
+    double mean = 0;
+    for (int p = 0; p < m.phases; ++p)
+      mean += std::exp(-k * (d2(p) - best));
+    const double log_mean = std::log(mean / m.phases) - k * best;
+    for (int p = 0; p < m.phases; ++p)
+      ll[size_t(first + p)] += -k * d2(p) - log_mean;
+  }
+}
+
 std::array<double, kStates> state_log_likelihood(const TemplateMatch *match, double speed,
                                                  const SpeedPrior &prior,
                                                  const DecoderParams &params)
@@ -71,6 +117,13 @@ void add_speed_log_likelihood(std::array<double, kStates> &ll, double speed,
 
 namespace
 {
+
+// The smallest template distance of a match (infinite when none is finite).
+double best_distance(const TemplateMatch &m)
+{
+  const int b = m.best();
+  return b >= 0 ? m.distance[size_t(b)] : INFINITY;
+}
 
 // The speed over samples [lo, hi] of a track: the slope of a least-squares line through the
 // ground positions of the samples that were seen, in m/s; NaN with fewer than two of them.
@@ -111,6 +164,10 @@ LocomotionDecoder::LocomotionDecoder(const LocomotionModel &model, const Camera 
     throw std::invalid_argument(
         "LocomotionDecoder: speed_window_s must be 0 or more seconds, got " +
         std::to_string(params.speed_window_s));
+  if (!(params.heading_search_deg >= 0) || !(params.heading_search_deg <= 90))
+    throw std::invalid_argument("LocomotionDecoder: heading_search_deg must be 0 to 90 degrees, "
+                                "got " +
+                                std::to_string(params.heading_search_deg));
   if (!(params.sigma > 0))
     throw std::invalid_argument("LocomotionDecoder: sigma must be positive, got " +
                                 std::to_string(params.sigma));
@@ -384,10 +441,32 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
       p.heading = t.heading;
       p.height = std::clamp(t.height, 1.0, 2.3);
       p.foot_px = t.foot_px;
-      if (searches_facing(t))
-        facing = match_facing(ts, p, *t.flow);
-      else
+      if (searches_facing(t)) {
+        facing = match_facing(ts, p, *t.flow); // supersedes heading_search_deg
+      } else {
         ts.match = templates_.match(camera_, p, *t.flow);
+        if (params_.heading_search_deg > 0) {
+          // The templates turned either way too; the heading whose best template fits best wins
+          // (the tracker's own on ties).
+          const double tracked = p.heading, turn = params_.heading_search_deg * M_PI / 180.0;
+          double chosen = tracked, fit = best_distance(ts.match);
+          for (double heading : {tracked - turn, tracked + turn}) {
+            p.heading = heading;
+            const TemplateMatch &turned = templates_.match(camera_, p, *t.flow);
+            if (best_distance(turned) < fit) {
+              fit = best_distance(turned);
+              chosen = heading;
+              ts.match = turned;
+            }
+          }
+          // The silhouette reads the templates where the last match() placed them.
+          p.heading = chosen;
+          if (params_.silhouette_weight > 0 && t.mask && chosen != tracked + turn)
+            ts.match = templates_.match(camera_, p, *t.flow);
+        }
+      }
+      if (params_.silhouette_weight > 0 && t.mask)
+        ts.match = templates_.match_silhouette(*t.mask);
       ts.has_match = true;
       match = &ts.match;
     } else {
@@ -396,8 +475,15 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
     // The template evidence now (the flow lives only during this call); the speed's once the
     // frames after this one have come.
     Sample sample;
-    if (!t.lost)
+    if (!t.lost) {
       sample.template_ll = template_log_likelihood(match, params_);
+      if (match)
+        add_silhouette_log_likelihood(sample.template_ll, *match,
+                                      silhouette_weight(camera_, t.ground,
+                                                        facing.value_or(t.heading),
+                                                        params_.silhouette_weight),
+                                      params_);
+    }
     sample.ground = t.ground;
     sample.tracker_speed = t.speed;
     sample.lost = t.lost;
@@ -413,6 +499,7 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
     Slot &s = held.slots.back();
     s.decided.track = t;
     s.decided.track.flow = nullptr;
+    s.decided.track.mask = nullptr;
     if (facing)
       s.decided.track.heading = *facing;
     s.lost = t.lost;
