@@ -21,9 +21,20 @@ enum class FlowMethod {
   Dis,
 };
 
+// Which displacements block matching tries.
+enum class FlowSearch {
+  // Every displacement within search_range: the best match of the window, exactly.
+  Exhaustive,
+  // Every displacement of the window at half resolution, then per sample a descent at full
+  // resolution from there, from the best of a 7 x 7 lattice over the window and from zero: a
+  // few times faster; it can miss the window's best match (a local minimum of the costs).
+  CoarseToFine,
+};
+
 // Settings of the flow measurement (pixels of the images given to FlowEstimator).
 struct FlowParams {
   FlowMethod method = FlowMethod::BlockMatching;
+  FlowSearch search = FlowSearch::Exhaustive;
   // Side of the matched block (odd, 3 to 15).
   int block_size = 7;
   // Largest displacement searched in x and y, per frame.
@@ -31,7 +42,8 @@ struct FlowParams {
   // Pixels between grid samples.
   int step = 2;
   // A match must beat the mean cost over the search window by this much per block pixel (grey
-  // levels), else the block has too little texture to tell its motion.
+  // levels), else the block has too little texture to tell its motion. (CoarseToFine takes that
+  // mean over a regular lattice of the window, full resolution.)
   double min_contrast = 3.0;
 };
 
@@ -82,29 +94,58 @@ public:
   bool dis_fits(cv::Size size) const;
 
 private:
+  // Samples of one grid to match, with their running results: the grid's sample (c, r) lies at
+  // origin + (c, r) * step; per sample the best cost so far, the index of its displacement and
+  // the sum of the costs of the displacements searched (counted of them).
+  struct Sample {
+    int index, col;
+  };
+  struct SampleRow {
+    int row, begin, end;
+  };
+  struct Search {
+    cv::Point origin;
+    int step = 1;
+    std::vector<Sample> samples;
+    std::vector<SampleRow> rows;
+    std::vector<std::uint16_t> best_cost;
+    std::vector<int> best_k;
+    std::vector<std::uint32_t> cost_sum;
+    int counted = 0;
+    // Fills samples and rows from a wanted mask of cols x rows (row-major); false if none.
+    bool collect(const std::vector<std::uint8_t> &wanted, int cols, int rows);
+    void reset();
+  };
+
   void block_matching(const cv::Mat &prev, const cv::Mat &cur, FlowField &out);
+  // False (out untouched) where the region is too small to go to half resolution.
+  bool coarse_to_fine(const cv::Mat &prev, const cv::Mat &cur, FlowField &out);
+  // Block costs (SAD) of s's samples at each of the displacements, in their order, accumulated
+  // into s. Displacements that move all of work (the pixels the blocks may cover) out of the
+  // image are not searched.
+  void sad_search(const cv::Mat &prev, const cv::Mat &cur, const cv::Rect &work, int block,
+                  const std::vector<cv::Point> &displacements, Search &s);
+  // Accepts the match d (cost best) of sample i of out if it lies inside the window and beats
+  // the mean cost by min_contrast; then measures its sub-pixel part.
+  void accept(const cv::Mat &prev, const cv::Mat &cur, FlowField &out, int i, cv::Point d,
+              double best, double mean);
   void dis(const cv::Mat &prev, const cv::Mat &cur, FlowField &out);
   static cv::Point2f refine(const cv::Mat &prev, const cv::Mat &cur, cv::Point p, cv::Point2f d,
                             int half);
 
   FlowParams params_;
   cv::Ptr<cv::DISOpticalFlow> dis_;
-  // Block matching's scratch: the wanted samples (index in the field, then the left column of
-  // their block in rowsum_) and the span of them in each grid row; the differences of one
-  // displacement, their column and block sums; per sample the best cost so far, its
-  // displacement and the sum of all costs.
-  struct Sample {
-    int index, offset;
-  };
-  struct SampleRow {
-    int row, begin, end;
-  };
-  std::vector<Sample> samples_;
-  std::vector<SampleRow> sample_rows_;
-  std::vector<std::uint8_t> diff_;
-  std::vector<std::uint16_t> colsum_, rowsum_, best_cost_;
-  std::vector<int> best_k_;
-  std::vector<std::uint32_t> cost_sum_;
+  // Block matching's scratch: the full-resolution samples and (coarse to fine) the half-resolution
+  // ones; the displacements searched; the differences of one displacement, their column and block
+  // sums and each sample's left column in them.
+  Search full_, coarse_;
+  std::vector<cv::Point> window_, lattice_, coarse_window_;
+  // Per full-resolution sample its cell of the coarse grid; per cell its place in coarse_.
+  std::vector<int> left_, coarse_of_, coarse_slot_;
+  std::vector<std::uint8_t> diff_, coarse_wanted_;
+  std::vector<std::uint16_t> colsum_, rowsum_;
+  // The two frames at half resolution (coarse to fine), grown only when a region needs more.
+  cv::Mat half_prev_buf_, half_cur_buf_;
   // Storage behind DIS's inputs and output, grown only when a region needs more.
   cv::Mat dis_cur_buf_, dis_prev_buf_, dis_flow_buf_;
   // Smallest sides DIS takes (dis_fits): the shorter side, and the longer one.

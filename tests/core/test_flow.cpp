@@ -7,6 +7,7 @@
 
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <limits>
 #include <vector>
 
@@ -504,4 +505,164 @@ TEST(LegsRegion, IsTheWholeBoxWithoutFeetAndHead)
   EXPECT_EQ(legs_region(box, 20.0, 60.0, 2), box);         // feet above the head
   EXPECT_EQ(legs_region(box, 60.0, 20.0, 2, 1.0, 0), box); // the fraction takes it all
   EXPECT_EQ(legs_region(cv::Rect(), 60.0, 20.0, 2), cv::Rect());
+}
+
+// The coarse to fine search on whole-image translations of a fine texture (blurred noise, which
+// half resolution keeps little of): small, sub-pixel, and far from zero motion (near the window's
+// edge, far from the no-motion start), for block sizes and steps. Most samples get the true
+// motion (at least 94.7 % measured); the others are local minima of the costs, which the
+// exhaustive search does not stop at.
+TEST(FlowCoarseToFine, FindsKnownShiftsAcrossTheWindow)
+{
+  const cv::Size size(160, 120);
+  const cv::Mat base = texture(size, 23);
+  const cv::Point2f shifts[] = {{0, 0}, {3, -2}, {1.5f, 0.5f}, {11, -9}, {-10.5f, 7}, {-6, 11}};
+  double worst = 1;
+  for (const cv::Point2f shift : shifts)
+    for (const int block : {5, 7, 9})
+      for (const int step : {1, 2, 3}) {
+        const cv::Mat cur = shifted(base, shift.x, shift.y);
+        FlowParams p;
+        p.search = FlowSearch::CoarseToFine;
+        p.search_range = 12;
+        p.block_size = block;
+        p.step = step;
+        FlowEstimator est(p);
+        FlowField f;
+        const cv::Rect region(50, 35, 60, 50);
+        est.compute(base, cur, region, f);
+        int right = 0;
+        for (size_t i = 0; i < f.valid.size(); ++i)
+          right += f.valid[i] && cv::norm(f.vectors[i] - shift) < 0.3;
+        const int samples = f.cols * f.rows;
+        EXPECT_GT(right, samples * 93 / 100)
+            << "shift " << shift << " block " << block << " step " << step;
+        worst = std::min(worst, double(right) / samples);
+      }
+  std::printf("coarse to fine: at least %.1f %% of the samples right\n", 100 * worst);
+}
+
+// Two motions in one region, one of them far from the other: a textured square moving 10 px
+// left and 8 px down over a textured background moving 2 px right. Each sample's start comes
+// from its own coarse match, so both are found; blocks that straddle the square's edge are not
+// scored.
+TEST(FlowCoarseToFine, TwoMotionsFarApartInOneRegion)
+{
+  const cv::Size size(180, 140);
+  const cv::Mat back = texture(size, 31), square = texture({50, 50}, 37);
+  const auto frame = [&](double bx, double sx, double sy) {
+    cv::Mat img = shifted(back, bx, 0);
+    cv::Mat m = (cv::Mat_<double>(2, 3) << 1, 0, sx, 0, 1, sy);
+    cv::warpAffine(square, img, m, size, cv::INTER_CUBIC, cv::BORDER_TRANSPARENT);
+    return img;
+  };
+  const cv::Mat prev = frame(0, 80, 40), cur = frame(2, 70, 48);
+  FlowParams p;
+  p.search = FlowSearch::CoarseToFine;
+  p.search_range = 12;
+  FlowEstimator est(p);
+  FlowField f;
+  est.compute(prev, cur, cv::Rect(40, 30, 110, 90), f);
+  const Stats in_square = measure(f, cv::Rect(76, 54, 38, 38), {-10, 8});
+  EXPECT_GT(in_square.valid, 300);
+  EXPECT_LT(in_square.max_err, 0.3);
+  // The background left of and below the square, away from its edges.
+  const Stats left = measure(f, cv::Rect(44, 34, 16, 80), {2, 0});
+  EXPECT_GT(left.valid, 250);
+  EXPECT_LT(left.max_err, 0.3);
+}
+
+// A textureless patch inside a textured, moving image stays unmeasured where every displacement
+// of the window sees only the patch: the contrast test (mean over the lattice) rejects its blocks
+// as the exhaustive search's (mean over the window) does; the textured rest is measured.
+TEST(FlowCoarseToFine, TexturelessBlocksStayInvalid)
+{
+  const cv::Size size(160, 130);
+  cv::Mat base = texture(size, 43);
+  const cv::Rect flat(40, 25, 64, 64);
+  base(flat).setTo(120);
+  const cv::Mat cur = shifted(base, 4, -3);
+  // Samples whose block (7 px) is flat in both frames at every displacement within 12 px.
+  const cv::Rect inner(flat.x + 15, flat.y + 15, flat.width - 30, flat.height - 30);
+  for (const FlowSearch search : {FlowSearch::Exhaustive, FlowSearch::CoarseToFine}) {
+    FlowParams p;
+    p.search = search;
+    p.search_range = 12;
+    FlowEstimator est(p);
+    FlowField f;
+    est.compute(base, cur, cv::Rect(14, 14, 132, 102), f);
+    int flat_samples = 0, textured = 0, textured_valid = 0;
+    for (int r = 0; r < f.rows; ++r)
+      for (int c = 0; c < f.cols; ++c) {
+        const cv::Point q(f.region.x + c * f.step, f.region.y + r * f.step);
+        const bool valid = f.valid[size_t(r) * f.cols + c];
+        if (inner.contains(q)) {
+          EXPECT_FALSE(valid) << "sample at " << q;
+          ++flat_samples;
+        } else if (!cv::Rect(flat.x - 8, flat.y - 8, flat.width + 16, flat.height + 16)
+                        .contains(q)) {
+          ++textured;
+          textured_valid += valid;
+        }
+      }
+    EXPECT_GT(flat_samples, 250);
+    EXPECT_GT(textured_valid, textured * 9 / 10);
+    // And a flat image gives nothing at all.
+    const cv::Mat grey(80, 80, CV_8UC1, cv::Scalar(100));
+    est.compute(grey, grey, cv::Rect(10, 10, 40, 40), f);
+    EXPECT_EQ(f.count_valid(), 0);
+  }
+}
+
+// On the reference test's scenes (regions inside the image and cut by each border, with and
+// without a mask, over block sizes, steps and search ranges; a flat patch) coarse to fine gives
+// the exhaustive search's match and validity on most samples, and a vector far from the
+// exhaustive one on few of those both measured.
+TEST(FlowCoarseToFine, AgreesWithTheExhaustiveSearch)
+{
+  const cv::Size size(120, 90);
+  cv::Mat base = texture(size, 41);
+  base(cv::Rect(70, 10, 30, 25)).setTo(128);
+  const cv::Mat prev = base, cur = shifted(base, 3.4, -2.2);
+  cv::Mat mask(size, CV_8UC1);
+  cv::theRNG().state = 77;
+  cv::randu(mask, 0, 2);
+  mask *= 255;
+  const cv::Rect regions[] = {{30, 25, 40, 35}, {-5, -4, 30, 30}, {95, 70, 40, 40}, {0, 60, 25, 30},
+                              {100, 0, 20, 20}, {50, 40, 1, 1},   {0, 0, 120, 90}};
+  int samples = 0, same = 0, both = 0, far = 0;
+  for (const int block : {3, 7, 9})
+    for (const int step : {1, 2, 3})
+      for (const int range : {2, 7, 12})
+        for (const cv::Rect &region : regions)
+          for (const bool masked : {false, true}) {
+            FlowParams p;
+            p.block_size = block;
+            p.step = step;
+            p.search_range = range;
+            FlowEstimator exhaustive(p);
+            p.search = FlowSearch::CoarseToFine;
+            FlowEstimator c2f(p);
+            FlowField fe, fc;
+            const cv::Mat m = masked ? mask : cv::Mat();
+            exhaustive.compute(prev, cur, region, fe, m);
+            c2f.compute(prev, cur, region, fc, m);
+            ASSERT_EQ(fe.valid.size(), fc.valid.size());
+            for (size_t i = 0; i < fe.valid.size(); ++i) {
+              if (masked && !mask.at<std::uint8_t>(fe.region.y + int(i) / fe.cols * fe.step,
+                                                   fe.region.x + int(i) % fe.cols * fe.step))
+                continue;
+              ++samples;
+              same +=
+                  fe.valid[i] == fc.valid[i] && (!fe.valid[i] || fe.vectors[i] == fc.vectors[i]);
+              if (fe.valid[i] && fc.valid[i]) {
+                ++both;
+                far += cv::norm(fe.vectors[i] - fc.vectors[i]) > 1.5;
+              }
+            }
+          }
+  EXPECT_GT(both, 10000);
+  // Measured: 94.9 % the same, 5.9 % more than 1.5 px apart (local minima of the fine texture).
+  EXPECT_GT(double(same) / samples, 0.93) << same << " of " << samples;
+  EXPECT_LT(double(far) / both, 0.08) << far << " of " << both;
 }
