@@ -59,6 +59,7 @@ enum {
   PROP_METHOD,
   PROP_BLOCK_SIZE,
   PROP_SEARCH_RANGE,
+  PROP_SEARCH,
   PROP_STEP,
   PROP_MIN_CONTRAST,
   PROP_SHOW_FLOW,
@@ -70,7 +71,13 @@ typedef enum {
   GST_MOTION_FLOW_METHOD_DIS,
 } GstMotionFlowMethod;
 
+typedef enum {
+  GST_MOTION_FLOW_SEARCH_EXHAUSTIVE,
+  GST_MOTION_FLOW_SEARCH_COARSE_TO_FINE,
+} GstMotionFlowSearch;
+
 #define DEFAULT_PROP_METHOD GST_MOTION_FLOW_METHOD_BLOCK_MATCHING
+#define DEFAULT_PROP_SEARCH GST_MOTION_FLOW_SEARCH_EXHAUSTIVE
 #define DEFAULT_PROP_BLOCK_SIZE 7
 #define DEFAULT_PROP_SEARCH_RANGE 12
 #define DEFAULT_PROP_STEP 2
@@ -83,6 +90,7 @@ struct GstMotionFlowPrivate {
   GstMotionFlowMethod method = DEFAULT_PROP_METHOD;
   int block_size = DEFAULT_PROP_BLOCK_SIZE;
   int search_range = DEFAULT_PROP_SEARCH_RANGE;
+  GstMotionFlowSearch search = DEFAULT_PROP_SEARCH;
   int step = DEFAULT_PROP_STEP;
   double min_contrast = DEFAULT_PROP_MIN_CONTRAST;
   bool show_flow = DEFAULT_PROP_SHOW_FLOW;
@@ -136,6 +144,24 @@ gst_motion_flow_method_get_type (void)
   };
   if (g_once_init_enter (&type))
     g_once_init_leave (&type, g_enum_register_static ("GstMotionFlowMethod", values));
+  return type;
+}
+
+GType
+gst_motion_flow_search_get_type (void)
+{
+  static GType type = 0;
+  static const GEnumValue values[] = {
+    { GST_MOTION_FLOW_SEARCH_EXHAUSTIVE,
+        "Every displacement within search-range: the window's best match, exactly", "exhaustive" },
+    { GST_MOTION_FLOW_SEARCH_COARSE_TO_FINE,
+        "The whole window at half resolution, then a local search at full resolution "
+        "(fewer displacements; may miss the exhaustive match)",
+        "coarse-to-fine" },
+    { 0, NULL, NULL },
+  };
+  if (g_once_init_enter (&type))
+    g_once_init_leave (&type, g_enum_register_static ("GstMotionFlowSearch", values));
   return type;
 }
 
@@ -195,6 +221,24 @@ gst_motion_flow_class_init (GstMotionFlowClass *klass)
           "also the context DIS gets); raise it for fast motion or low frame rates",
           1, 64, DEFAULT_PROP_SEARCH_RANGE, flags));
   /**
+   * GstMotionFlow:search:
+   *
+   * Which displacements block matching tries (also where DIS falls back to block matching).
+   * exhaustive: all (2 search-range + 1)^2 of the window. coarse-to-fine: the whole window on
+   * both frames at half resolution (2 x 2 means, blocks of about the same extent), then per
+   * sample descents at full resolution to the neighbouring displacement of least cost, from
+   * twice that match, from the best of a 7 x 7 lattice over the window and from zero; the
+   * lowest end wins. The contrast test (min-contrast) takes its mean over that lattice, an even
+   * sample of the window.
+   */
+  g_object_class_install_property (gobject_class, PROP_SEARCH,
+      g_param_spec_enum ("search", "Search",
+          "Displacements block matching tries: exhaustive (every one within search-range) or "
+          "coarse-to-fine (the whole window at half resolution, then a local search at full "
+          "resolution: several times faster, may miss the exhaustive match); default "
+          "exhaustive",
+          GST_TYPE_MOTION_FLOW_SEARCH, DEFAULT_PROP_SEARCH, flags));
+  /**
    * GstMotionFlow:step:
    *
    * Distance between flow samples.
@@ -251,6 +295,7 @@ gst_motion_flow_class_init (GstMotionFlowClass *klass)
   filter_class->transform_frame_ip = GST_DEBUG_FUNCPTR (gst_motion_flow_transform_frame_ip);
 
   gst_type_mark_as_plugin_api (GST_TYPE_MOTION_FLOW_METHOD, (GstPluginAPIFlags)0);
+  gst_type_mark_as_plugin_api (GST_TYPE_MOTION_FLOW_SEARCH, (GstPluginAPIFlags)0);
   GST_DEBUG_CATEGORY_INIT (gst_motion_flow_debug, "motionflow", 0, "Optical flow of tracks");
 }
 
@@ -299,6 +344,9 @@ gst_motion_flow_set_property (
     case PROP_SEARCH_RANGE:
       p->search_range = g_value_get_int (value);
       break;
+    case PROP_SEARCH:
+      p->search = (GstMotionFlowSearch)g_value_get_enum (value);
+      break;
     case PROP_STEP:
       p->step = g_value_get_int (value);
       break;
@@ -336,6 +384,9 @@ gst_motion_flow_get_property (GObject *object, guint prop_id, GValue *value, GPa
       break;
     case PROP_SEARCH_RANGE:
       g_value_set_int (value, p->search_range);
+      break;
+    case PROP_SEARCH:
+      g_value_set_enum (value, p->search);
       break;
     case PROP_STEP:
       g_value_set_int (value, p->step);
@@ -458,6 +509,9 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
                                                             : locomotion::FlowMethod::BlockMatching;
     params.block_size = p->block_size;
     params.search_range = p->search_range;
+    params.search = p->search == GST_MOTION_FLOW_SEARCH_COARSE_TO_FINE
+                        ? locomotion::FlowSearch::CoarseToFine
+                        : locomotion::FlowSearch::Exhaustive;
     params.step = p->step;
     params.min_contrast = p->min_contrast;
     const bool rebuild = p->estimator_dirty;

@@ -13,6 +13,8 @@ G_DECLARE_FINAL_TYPE (GstMotionFlow, gst_motion_flow, GST, MOTION_FLOW, GstVideo
 
 #define GST_TYPE_MOTION_FLOW_METHOD (gst_motion_flow_method_get_type ())
 GType gst_motion_flow_method_get_type (void);
+#define GST_TYPE_MOTION_FLOW_SEARCH (gst_motion_flow_search_get_type ())
+GType gst_motion_flow_search_get_type (void);
 
 GST_ELEMENT_REGISTER_DECLARE (motionflow);
 

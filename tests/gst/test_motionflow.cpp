@@ -324,9 +324,9 @@ struct TrackFlow {
 };
 
 // The first `frames` frames of vtest.avi (PETS 2009 S2.L1 view 1, 768 × 576, from Debian's
-// opencv-doc) through bgsub ! humantrack ! motionflow method=METHOD: each track's flow per
+// opencv-doc) through bgsub ! humantrack ! motionflow PROPERTIES: each track's flow per
 // (frame, tracking id). Fails the test on a pipeline error or a vector that is not finite.
-std::map<std::pair<int, guint>, TrackFlow> flow_on_vtest(const char *method, int frames)
+std::map<std::pair<int, guint>, TrackFlow> flow_on_vtest(const std::string &properties, int frames)
 {
   std::map<std::pair<int, guint>, TrackFlow> out;
   const char *src = std::getenv("LOCOMOTION_SOURCE_DIR");
@@ -334,7 +334,7 @@ std::map<std::pair<int, guint>, TrackFlow> flow_on_vtest(const char *method, int
       "filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! decodebin ! "
       "videoconvert ! bgsub ! humantrack camera=\"" +
       std::string(src ? src : ".") +
-      "/examples/cameras/pets09-view001.yml\" framerate=7/1 ! motionflow method=" + method +
+      "/examples/cameras/pets09-view001.yml\" framerate=7/1 ! motionflow " + properties +
       " ! appsink name=sink sync=false max-buffers=4";
   GError *err = nullptr;
   GstElement *pipe = gst_parse_launch(launch.c_str(), &err);
@@ -365,7 +365,7 @@ std::map<std::pair<int, guint>, TrackFlow> flow_on_vtest(const char *method, int
             EXPECT_TRUE(gst_loco_flow_meta_get_vector_mapped(fm, &map, i, c, r, &dx, &dy, &valid));
             if (!valid)
               continue;
-            EXPECT_TRUE(std::isfinite(dx) && std::isfinite(dy)) << method << " frame " << n;
+            EXPECT_TRUE(std::isfinite(dx) && std::isfinite(dy)) << properties << " frame " << n;
             sum += cv::Point2f(dx, dy);
             ++tf.valid;
           }
@@ -377,7 +377,7 @@ std::map<std::pair<int, guint>, TrackFlow> flow_on_vtest(const char *method, int
     gst_sample_unref(sample);
   }
   if (const std::string error = loco_test::take_pipeline_error(pipe); !error.empty())
-    ADD_FAILURE() << method << ": " << error;
+    ADD_FAILURE() << properties << ": " << error;
   gst_element_set_state(pipe, GST_STATE_NULL);
   gst_object_unref(sink);
   gst_object_unref(pipe);
@@ -413,7 +413,7 @@ double median(std::vector<double> v)
 TEST(MotionFlow, EveryMethodOnRealFootage)
 {
   constexpr int kFrames = 80;
-  const auto reference = flow_on_vtest("block-matching", kFrames);
+  const auto reference = flow_on_vtest("method=block-matching", kFrames);
   int measured = 0;
   for (const auto &[key, tf] : reference)
     measured += tf.valid > 0;
@@ -425,7 +425,7 @@ TEST(MotionFlow, EveryMethodOnRealFootage)
   GEnumClass *methods = G_ENUM_CLASS(g_type_class_ref(spec->value_type));
   for (guint m = 0; m < methods->n_values; ++m) {
     const char *method = methods->values[m].value_nick;
-    const auto flow = flow_on_vtest(method, kFrames);
+    const auto flow = flow_on_vtest(std::string("method=") + method, kFrames);
     EXPECT_EQ(flow.size(), reference.size()) << method << ": the same tracks";
     std::vector<double> diff, speed, dx, ref_dx;
     int with_flow = 0;
@@ -446,4 +446,90 @@ TEST(MotionFlow, EveryMethodOnRealFootage)
   }
   g_type_class_unref(methods);
   gst_object_unref(e);
+}
+
+// search=coarse-to-fine on the same 8 s of vtest.avi measures the same people in nearly every
+// track-frame and agrees with the exhaustive search on how each of them moves.
+TEST(MotionFlow, CoarseToFineAgreesWithExhaustiveOnRealFootage)
+{
+  constexpr int kFrames = 80;
+  const auto reference = flow_on_vtest("search=exhaustive", kFrames);
+  const auto flow = flow_on_vtest("search=coarse-to-fine", kFrames);
+  EXPECT_EQ(flow.size(), reference.size()) << "the same tracks";
+  std::vector<double> diff, speed, valid_ratio;
+  for (const auto &[key, tf] : flow) {
+    const auto ref = reference.find(key);
+    if (ref == reference.end() || ref->second.valid <= 20)
+      continue;
+    valid_ratio.push_back(double(tf.valid) / ref->second.valid);
+    diff.push_back(cv::norm(tf.mean - ref->second.mean));
+    speed.push_back(cv::norm(ref->second.mean));
+  }
+  ASSERT_GT(diff.size(), 100u);
+  EXPECT_GT(median(valid_ratio), 0.9) << "samples measured, against the exhaustive search";
+  EXPECT_LT(median(diff), 0.1 * median(speed)) << "median difference of the mean flow (px)";
+}
+
+// The search property: its default, read back, and a bad value refused saying what is wrong
+// (the value keeps what it was).
+TEST(MotionFlow, SearchPropertyReadsBackAndRefusesBadValues)
+{
+  GstElement *e = gst_element_factory_make("motionflow", nullptr);
+  ASSERT_NE(e, nullptr);
+  GParamSpec *spec = g_object_class_find_property(G_OBJECT_GET_CLASS(e), "search");
+  ASSERT_NE(spec, nullptr);
+  EXPECT_NE(std::string(g_param_spec_get_blurb(spec)).find("default exhaustive"),
+            std::string::npos);
+  const auto nick = [&] {
+    gint v = -1;
+    g_object_get(e, "search", &v, nullptr);
+    GEnumClass *k = G_ENUM_CLASS(g_type_class_ref(spec->value_type));
+    GEnumValue *ev = g_enum_get_value(k, v);
+    std::string n = ev ? ev->value_nick : "?";
+    g_type_class_unref(k);
+    return n;
+  };
+  EXPECT_EQ(nick(), "exhaustive");
+  gst_util_set_object_arg(G_OBJECT(e), "search", "coarse-to-fine");
+  EXPECT_EQ(nick(), "coarse-to-fine");
+
+  // An out-of-range value: GObject warns, naming the property, and keeps the old value.
+  std::string warning;
+  const guint handler = g_log_set_handler(
+      "GLib-GObject", GLogLevelFlags(G_LOG_LEVEL_WARNING | G_LOG_LEVEL_CRITICAL),
+      [](const gchar *, GLogLevelFlags, const gchar *message, gpointer data) {
+        *static_cast<std::string *>(data) = message;
+      },
+      &warning);
+  g_object_set(e, "search", 7, nullptr);
+  g_log_remove_handler("GLib-GObject", handler);
+  EXPECT_NE(warning.find("'search'"), std::string::npos) << warning;
+  EXPECT_EQ(nick(), "coarse-to-fine");
+  gst_object_unref(e);
+
+  // From a launch line, an unknown name is an error that names the property and the value.
+  GError *err = nullptr;
+  GstElement *pipe = gst_parse_launch("fakesrc ! motionflow search=sideways ! fakesink", &err);
+  ASSERT_NE(err, nullptr);
+  EXPECT_NE(std::string(err->message).find("search"), std::string::npos) << err->message;
+  EXPECT_NE(std::string(err->message).find("sideways"), std::string::npos) << err->message;
+  g_error_free(err);
+  if (pipe)
+    gst_object_unref(pipe);
+}
+
+// The harness's square moving 3 right and 2 up, measured by the coarse to fine search.
+TEST(MotionFlow, CoarseToFineMeasuresTheSquare)
+{
+  GstHarness *h = gst_harness_new_parse("motionflow search=coarse-to-fine");
+  gst_harness_set_src_caps_str(h, caps_string("BGR", kW, kH).c_str());
+  const GstVideoInfo info = bgr_info();
+  gst_buffer_unref(gst_harness_push_and_pull(h, frame({50, 50}, info, 0)));
+  GstBuffer *b = gst_harness_push_and_pull(h, frame({53, 48}, info, 1));
+  ASSERT_NE(b, nullptr);
+  const FlowCheck fc = check_flow(b, cv::Rect(58, 53, 30, 30), {3, -2});
+  EXPECT_GT(fc.valid, 150);
+  EXPECT_LE(fc.max_err, 0.25);
+  gst_buffer_unref(b);
+  gst_harness_teardown(h);
 }
