@@ -8,6 +8,8 @@
 # smoothed phase. The first row scores the truth against itself, a check of the scoring (it must
 # read 100 %). With DECODE_BENCH_COMPARE="PROPERTIES" set, a third locomotiondecode with those
 # properties (e.g. "model=old.json stand-template=false speed-window=0") adds a row "compared".
+# DECODE_BENCH_FLOW="PROPERTIES" sets motionflow's (e.g. "search=coarse-to-fine"): the flow feeds
+# every decoder, so that is a separate run (into another OUT_DIR to keep both).
 # Usage: bench/decode-bench.sh [BUILD_DIR] [OUT_DIR] [SCENE...]
 #   BUILD_DIR  meson build folder (default: build)
 #   OUT_DIR    one folder per scene with the video, truth and decoded files
@@ -63,7 +65,7 @@ run_chain() {
     compare="t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode $DECODE_BENCH_COMPARE json-location=$d/decode-compare.jsonl ! fakesink"
   # shellcheck disable=SC2086 # $compare is words of the pipeline
   if ! gst-launch-1.0 -q filesrc location="$d/video.avi" ! decodebin ! videoconvert ! \
-    bgsub ! humantrack camera="$d/camera.yml" ! motionflow ! tee name=t \
+    bgsub ! humantrack camera="$d/camera.yml" ! motionflow ${DECODE_BENCH_FLOW:-} ! tee name=t \
     t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode latency=0 \
     json-location="$d/decode-lat0.jsonl" offline-json-location="$d/decode-offline.jsonl" ! fakesink \
     t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode \

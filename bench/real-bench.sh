@@ -7,6 +7,7 @@
 # walk/stand confusion, its balanced accuracy and the confidence reliability table
 # (locomotion-real-score). Frames 400-794 are scored elsewhere: tune on nothing else than 0-399.
 # Usage: bench/real-bench.sh [BUILD_DIR] [OUT_DIR] [-- LOCOMOTIONDECODE_PROPERTY...]
+# Environment: REAL_BENCH_FLOW, motionflow's properties (e.g. "search=coarse-to-fine").
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 source_dir=$(dirname "$here")
@@ -29,9 +30,10 @@ fail() {
   "checkout (set LOCOMOTION_SHARED_DIR); nothing was scored"
 mkdir -p "$out"
 log="$out/chain.log"
+# shellcheck disable=SC2086 # $REAL_BENCH_FLOW is words of the pipeline
 if ! gst-launch-1.0 -q filesrc location="$video" ! decodebin ! videoconvert ! bgsub ! \
   humantrack camera="$source_dir/examples/cameras/pets09-view001.yml" framerate=7/1 ! \
-  motionflow ! locomotiondecode json-location="$out/states.jsonl" \
+  motionflow ${REAL_BENCH_FLOW:-} ! locomotiondecode json-location="$out/states.jsonl" \
   offline-json-location="$out/states-offline.jsonl" "$@" ! fakesink >"$log" 2>&1; then
   tail -n 20 "$log" >&2
   fail "the chain failed on $video; the log is $log"
