@@ -120,9 +120,9 @@ private:
   void block_matching(const cv::Mat &prev, const cv::Mat &cur, FlowField &out);
   // False (out untouched) where the region is too small to go to half resolution.
   bool coarse_to_fine(const cv::Mat &prev, const cv::Mat &cur, FlowField &out);
-  // Block costs (SAD) of s's samples at each of the displacements, in their order, accumulated
-  // into s. Displacements that move all of work (the pixels the blocks may cover) out of the
-  // image are not searched.
+  // Block costs (SAD) of s's samples at each of the displacements, in their order, into s's
+  // results (reset first). Displacements that move all of work (the pixels the blocks may
+  // cover) out of the image are not searched.
   void sad_search(const cv::Mat &prev, const cv::Mat &cur, const cv::Rect &work, int block,
                   const std::vector<cv::Point> &displacements, Search &s);
   // Accepts the match d (cost best) of sample i of out if it lies inside the window and beats
@@ -137,10 +137,10 @@ private:
   cv::Ptr<cv::DISOpticalFlow> dis_;
   // Block matching's scratch: the full-resolution samples and (coarse to fine) the half-resolution
   // ones; the displacements searched; the differences of one displacement, their column and block
-  // sums and each sample's left column in them.
+  // sums and each sample's left column in them (left_); per full-resolution sample its cell of
+  // the coarse grid (coarse_of_) and per cell its place in coarse_ (coarse_slot_).
   Search full_, coarse_;
   std::vector<cv::Point> window_, lattice_, coarse_window_;
-  // Per full-resolution sample its cell of the coarse grid; per cell its place in coarse_.
   std::vector<int> left_, coarse_of_, coarse_slot_;
   std::vector<std::uint8_t> diff_, coarse_wanted_;
   std::vector<std::uint16_t> colsum_, rowsum_;
