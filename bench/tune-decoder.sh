@@ -10,6 +10,8 @@
 #   CONFIG  locomotiondecode properties, quoted, e.g. "sigma=0.2 stand-template=false"
 #           (default: sigma 0.15, 0.2, 0.3, 0.5 with the defaults otherwise, and the paper's
 #           P(o | stand) = 1 with the tracker's speed at sigma 0.3)
+# Environment: TUNE_FLOW, motionflow's properties (e.g. "search=coarse-to-fine"), for tuning the
+# flow on the same scenes.
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 source_dir=$(dirname "$here")
@@ -44,7 +46,7 @@ decode() {
   done
   # shellcheck disable=SC2086 # the branches are words of the pipeline
   gst-launch-1.0 -q filesrc location="$video" ! decodebin ! videoconvert ! bgsub \
-    ! humantrack camera="$camera" $extra ! motionflow ! tee name=t $branches \
+    ! humantrack camera="$camera" $extra ! motionflow ${TUNE_FLOW:-} ! tee name=t $branches \
     >"$dir/decode.log" 2>&1 ||
     { echo "tune-decoder.sh: the chain failed on $video; see $dir/decode.log" >&2; exit 1; }
 }
