@@ -109,17 +109,17 @@ void FlowEstimator::compute(const cv::Mat &prev, const cv::Mat &cur, const cv::R
     block_matching(prev, cur, out);
 }
 
-bool FlowEstimator::Search::collect(const std::vector<std::uint8_t> &wanted, int cols, int rows)
+bool FlowEstimator::Search::collect(const std::vector<std::uint8_t> &wanted, int n_cols, int n_rows)
 {
   samples.clear();
-  this->rows.clear();
-  for (int r = 0; r < rows; ++r) {
+  rows.clear();
+  for (int r = 0; r < n_rows; ++r) {
     const int first = int(samples.size());
-    for (int c = 0; c < cols; ++c)
-      if (wanted[size_t(r) * cols + c])
-        samples.push_back({r * cols + c, c});
+    for (int c = 0; c < n_cols; ++c)
+      if (wanted[size_t(r) * n_cols + c])
+        samples.push_back({r * n_cols + c, c});
     if (int(samples.size()) > first)
-      this->rows.push_back({r, first, int(samples.size())});
+      rows.push_back({r, first, int(samples.size())});
   }
   return !samples.empty();
 }

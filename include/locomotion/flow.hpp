@@ -112,8 +112,8 @@ private:
     std::vector<int> best_k;
     std::vector<std::uint32_t> cost_sum;
     int counted = 0;
-    // Fills samples and rows from a wanted mask of cols x rows (row-major); false if none.
-    bool collect(const std::vector<std::uint8_t> &wanted, int cols, int rows);
+    // Fills samples and rows from a wanted mask of n_cols x n_rows (row-major); false if none.
+    bool collect(const std::vector<std::uint8_t> &wanted, int n_cols, int n_rows);
     void reset();
   };
 
