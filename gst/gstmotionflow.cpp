@@ -235,8 +235,8 @@ gst_motion_flow_class_init (GstMotionFlowClass *klass)
       g_param_spec_enum ("search", "Search",
           "Displacements block matching tries: exhaustive (every one within search-range) or "
           "coarse-to-fine (the whole window at half resolution, then a local search at full "
-          "resolution: several times faster, may miss the exhaustive match); default "
-          "exhaustive",
+          "resolution: about 1.5x less motionflow time on vtest.avi, may miss the exhaustive "
+          "match); default exhaustive",
           GST_TYPE_MOTION_FLOW_SEARCH, DEFAULT_PROP_SEARCH, flags));
   /**
    * GstMotionFlow:step:
