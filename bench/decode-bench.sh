@@ -8,6 +8,8 @@
 # smoothed phase. The first row scores the truth against itself, a check of the scoring (it must
 # read 100 %). With DECODE_BENCH_COMPARE="PROPERTIES" set, a third locomotiondecode with those
 # properties (e.g. "model=old.json stand-template=false speed-window=0") adds a row "compared".
+# DECODE_BENCH_FLOW="PROPERTIES" sets motionflow's (e.g. "search=coarse-to-fine"): the flow feeds
+# every decoder, so that is a separate run (into another OUT_DIR to keep both).
 # Usage: bench/decode-bench.sh [BUILD_DIR] [OUT_DIR] [SCENE...]
 #   BUILD_DIR  meson build folder (default: build)
 #   OUT_DIR    one folder per scene with the video, truth and decoded files
@@ -71,8 +73,8 @@ run_chain() {
     compare="t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode $decoder_props $DECODE_BENCH_COMPARE json-location=$d/decode-compare.jsonl ! fakesink"
   # shellcheck disable=SC2086 # $compare and the scene's properties are words of the pipeline
   if ! gst-launch-1.0 -q filesrc location="$d/video.avi" ! decodebin ! videoconvert ! \
-    bgsub $bgsub_props ! humantrack camera="$d/camera.yml" $humantrack_props ! motionflow ! \
-    tee name=t \
+    bgsub $bgsub_props ! humantrack camera="$d/camera.yml" $humantrack_props ! \
+    motionflow ${DECODE_BENCH_FLOW:-} $motionflow_props ! tee name=t \
     t. ! queue max-size-buffers=0 max-size-time=0 max-size-bytes=0 ! locomotiondecode latency=0 \
     $decoder_props \
     json-location="$d/decode-lat0.jsonl" offline-json-location="$d/decode-offline.jsonl" ! fakesink \
@@ -120,9 +122,11 @@ for scene in "$@"; do
     "$dir"/decode-offline-smooth.jsonl "$dir"/decode-compare.jsonl
   bgsub_props=$(chain_props "$scene" bgsub)
   humantrack_props=$(chain_props "$scene" humantrack)
+  motionflow_props=$(chain_props "$scene" motionflow)
   decoder_props=$(chain_props "$scene" locomotiondecode)
-  [ -z "$bgsub_props$humantrack_props$decoder_props" ] ||
-    echo "(with the scene's settings: bgsub $bgsub_props; humantrack $humantrack_props; locomotiondecode $decoder_props)"
+  [ -z "$bgsub_props$humantrack_props$motionflow_props$decoder_props" ] ||
+    echo "(with the scene's settings: bgsub $bgsub_props; humantrack $humantrack_props;" \
+      "motionflow $motionflow_props; locomotiondecode $decoder_props)"
   if ! run_chain "$dir" "$dir/decode.log"; then
     status=1
     continue
