@@ -99,6 +99,21 @@ std::vector<cv::Mat> pull_frames(const std::string &launch, std::string &error)
   return frames;
 }
 
+// A fresh folder LOCOMOTION_BUILD_DIR/tests/NAME for a test's files.
+fs::path fresh_dir(const std::string &name)
+{
+  const fs::path dir = fs::path(env("LOCOMOTION_BUILD_DIR")) / "tests" / name;
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  return dir;
+}
+
+// The scene file tests/scenes/FILE of the source tree.
+locomotion::Scene test_scene(const std::string &file)
+{
+  return locomotion::load_scene(env("LOCOMOTION_SOURCE_DIR") + "/tests/scenes/" + file);
+}
+
 } // namespace
 
 // Walk 3 s, stand 2 s, run 2 s (tests/scenes/walk_stand_run.json; not used to choose any
@@ -107,11 +122,8 @@ std::vector<cv::Mat> pull_frames(const std::string &launch, std::string &error)
 TEST(DecodePipeline, WalkStandRunIsRecognised)
 {
   REQUIRE_MOCAP();
-  const fs::path dir = fs::path(env("LOCOMOTION_BUILD_DIR")) / "tests" / "decode-walk-stand-run";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const locomotion::Scene scene =
-      locomotion::load_scene(env("LOCOMOTION_SOURCE_DIR") + "/tests/scenes/walk_stand_run.json");
+  const fs::path dir = fresh_dir("decode-walk-stand-run");
+  const locomotion::Scene scene = test_scene("walk_stand_run.json");
   locomotion::render_scene(scene, dir.string());
 
   const std::string json = (dir / "out.jsonl").string();
@@ -218,11 +230,8 @@ TEST(DecodePipeline, WalkStandRunIsRecognised)
 TEST(DecodePipeline, OverlayDrawsTheSkeletonOnThePerson)
 {
   REQUIRE_MOCAP();
-  const fs::path dir = fs::path(env("LOCOMOTION_BUILD_DIR")) / "tests" / "decode-overlay";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const locomotion::Scene scene =
-      locomotion::load_scene(env("LOCOMOTION_SOURCE_DIR") + "/tests/scenes/walk_stand_run.json");
+  const fs::path dir = fresh_dir("decode-overlay");
+  const locomotion::Scene scene = test_scene("walk_stand_run.json");
   locomotion::render_scene(scene, dir.string());
   const std::string video = (dir / "video.avi").string(), camera = (dir / "camera.yml").string();
   std::string error;
@@ -295,11 +304,8 @@ TEST(DecodePipeline, OverlayDrawsTheSkeletonOnThePerson)
 TEST(DecodePipeline, BgsubScaleDecodesAsAtFullSize)
 {
   REQUIRE_MOCAP();
-  const fs::path dir = fs::path(env("LOCOMOTION_BUILD_DIR")) / "tests" / "decode-bgsub-scale";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  locomotion::Scene scene =
-      locomotion::load_scene(env("LOCOMOTION_SOURCE_DIR") + "/tests/scenes/walk_stand_run.json");
+  const fs::path dir = fresh_dir("decode-bgsub-scale");
+  locomotion::Scene scene = test_scene("walk_stand_run.json");
   scene.camera = scene.camera.resized({640, 480});
   locomotion::render_scene(scene, dir.string());
   const std::vector<locomotion::TruthFrame> truth =
@@ -353,11 +359,8 @@ TEST(DecodePipeline, BgsubScaleDecodesAsAtFullSize)
 TEST(DecodePipeline, TreadmillRunIsTrackedWithItsCadence)
 {
   REQUIRE_MOCAP();
-  const fs::path dir = fs::path(env("LOCOMOTION_BUILD_DIR")) / "tests" / "decode-treadmill";
-  fs::remove_all(dir);
-  fs::create_directories(dir);
-  const locomotion::Scene scene =
-      locomotion::load_scene(env("LOCOMOTION_SOURCE_DIR") + "/tests/scenes/treadmill_small.json");
+  const fs::path dir = fresh_dir("decode-treadmill");
+  const locomotion::Scene scene = test_scene("treadmill_small.json");
   locomotion::render_scene(scene, dir.string());
   const std::vector<locomotion::TruthFrame> truth =
       locomotion::read_truth((dir / "truth.jsonl").string());
