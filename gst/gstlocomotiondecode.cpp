@@ -300,7 +300,9 @@ gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
   g_object_class_install_property (gobject_class, PROP_SPEED_PRIOR,
       g_param_spec_boolean ("speed-prior", "Speed prior",
           "Weigh the tracked ground speed by the published walking and running speed "
-          "distributions; false for treadmill footage, where the body does not move",
+          "distributions; false for treadmill footage, where the body does not move (with bgsub "
+          "in-place-time); without it a track slower than 0.3 m/s, whose heading is noise, is "
+          "matched facing 16 directions and decoded and reported facing the best fit",
           DEFAULT_PROP_SPEED_PRIOR, ready));
   /**
    * GstLocomotionDecode:speed-window:

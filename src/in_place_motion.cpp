@@ -61,7 +61,7 @@ void InPlaceMotion::update(const cv::Mat &frame)
     type_ = frame.type();
     const int rows = (size_.height + 1) / 2;
     // Closes the gaps between the limbs and between the head's moving outline and the body:
-    // about 6 % of the frame's height in frame pixels.
+    // about 3 % of the frame's height.
     const int side = std::max(3, int(std::lround(0.03 * rows)) | 1);
     kernel_ = cv::getStructuringElement(cv::MORPH_ELLIPSE, {side, side});
     started_ = false;
@@ -93,8 +93,8 @@ void InPlaceMotion::update(const cv::Mat &frame)
   if (diff_.channels() == 3) {
     // The largest channel difference: a limb of the ground's brightness but another colour.
     const int n = diff_.rows * diff_.cols;
-    cv::reduce(diff_.reshape(1, n), changed_, 1, cv::REDUCE_MAX);
-    changed_ = changed_.reshape(1, diff_.rows);
+    cv::reduce(diff_.reshape(1, n), largest_, 1, cv::REDUCE_MAX);
+    changed_ = largest_.reshape(1, diff_.rows); // a header on the same pixels: no copy
   } else {
     diff_.copyTo(changed_);
   }

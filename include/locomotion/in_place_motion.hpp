@@ -73,7 +73,7 @@ private:
   bool started_ = false, any_ = false;
   std::vector<cv::Mat> past_; // the last lag_frames half-resolution frames, a ring
   int next_ = 0, seen_ = 0;
-  cv::Mat small_, diff_, changed_, activity_, active_, idle_, duration_, kept_, filled_;
+  cv::Mat small_, diff_, largest_, changed_, activity_, active_, idle_, duration_, kept_, filled_;
   cv::Mat region_, kernel_;
   std::vector<std::vector<cv::Point>> contours_;
 };
