@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <opencv2/imgproc.hpp>
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
@@ -303,22 +304,45 @@ TEST(Flow, CoarseMaskIsSampledAtItsScale)
   EXPECT_GT(f.count_valid(), 200);
 }
 
+namespace
+{
+
+// The scenes of the exactness and agreement tests: texture moving by (3.4, -2.2) px with a flat
+// patch (ties and low contrast), a random mask, and regions inside the image and cut by each
+// border.
+struct ReferenceScene {
+  cv::Mat prev, cur, mask;
+  std::array<cv::Rect, 7> regions{{{30, 25, 40, 35},
+                                   {-5, -4, 30, 30},
+                                   {95, 70, 40, 40},
+                                   {0, 60, 25, 30},
+                                   {100, 0, 20, 20},
+                                   {50, 40, 1, 1},
+                                   {0, 0, 120, 90}}};
+  ReferenceScene()
+  {
+    const cv::Size size(120, 90);
+    prev = texture(size, 41);
+    prev(cv::Rect(70, 10, 30, 25)).setTo(128);
+    cur = shifted(prev, 3.4, -2.2);
+    mask.create(size, CV_8UC1);
+    cv::theRNG().state = 77;
+    cv::randu(mask, 0, 2);
+    mask *= 255;
+  }
+};
+
+} // namespace
+
 // The SIMD block matching equals the cost-volume reference exactly (the same samples measured,
 // the same integer displacement under the sub-pixel step), on textured scenes moving by several
 // pixels, for regions inside the image and cut by each border, with and without a mask, over
 // block sizes, steps and search ranges; a flat patch gives ties.
 TEST(Flow, BlockMatchingEqualsTheReferenceExactly)
 {
-  const cv::Size size(120, 90);
-  cv::Mat base = texture(size, 41);
-  base(cv::Rect(70, 10, 30, 25)).setTo(128); // flat: ties and low contrast
-  const cv::Mat prev = base, cur = shifted(base, 3.4, -2.2);
-  cv::Mat mask(size, CV_8UC1);
-  cv::theRNG().state = 77;
-  cv::randu(mask, 0, 2);
-  mask *= 255;
-  const cv::Rect regions[] = {{30, 25, 40, 35}, {-5, -4, 30, 30}, {95, 70, 40, 40}, {0, 60, 25, 30},
-                              {100, 0, 20, 20}, {50, 40, 1, 1},   {0, 0, 120, 90}};
+  const ReferenceScene scene;
+  const cv::Mat &prev = scene.prev, &cur = scene.cur, &mask = scene.mask;
+  const auto &regions = scene.regions;
   int compared = 0, measured = 0;
   for (const int block : {3, 9})
     for (const int step : {1, 2, 3})
@@ -620,16 +644,9 @@ TEST(FlowCoarseToFine, TexturelessBlocksStayInvalid)
 // exhaustive one on few of those both measured.
 TEST(FlowCoarseToFine, AgreesWithTheExhaustiveSearch)
 {
-  const cv::Size size(120, 90);
-  cv::Mat base = texture(size, 41);
-  base(cv::Rect(70, 10, 30, 25)).setTo(128);
-  const cv::Mat prev = base, cur = shifted(base, 3.4, -2.2);
-  cv::Mat mask(size, CV_8UC1);
-  cv::theRNG().state = 77;
-  cv::randu(mask, 0, 2);
-  mask *= 255;
-  const cv::Rect regions[] = {{30, 25, 40, 35}, {-5, -4, 30, 30}, {95, 70, 40, 40}, {0, 60, 25, 30},
-                              {100, 0, 20, 20}, {50, 40, 1, 1},   {0, 0, 120, 90}};
+  const ReferenceScene scene;
+  const cv::Mat &prev = scene.prev, &cur = scene.cur, &mask = scene.mask;
+  const auto &regions = scene.regions;
   int samples = 0, same = 0, both = 0, far = 0;
   for (const int block : {3, 7, 9})
     for (const int step : {1, 2, 3})
