@@ -94,6 +94,7 @@ enum {
   PROP_BVH_LOCATION,
   PROP_SILHOUETTE_WEIGHT,
   PROP_HEADING_SEARCH,
+  PROP_HEADING_SEARCH_TIME,
 };
 
 #define DEFAULT_PROP_LATENCY 12
@@ -104,7 +105,8 @@ enum {
 #define DEFAULT_PROP_STAND_TEMPLATE TRUE
 #define DEFAULT_PROP_SMOOTH_PHASE FALSE
 #define DEFAULT_PROP_SILHOUETTE_WEIGHT 0.0
-#define DEFAULT_PROP_HEADING_SEARCH 0.0
+#define DEFAULT_PROP_HEADING_SEARCH 20.0
+#define DEFAULT_PROP_HEADING_SEARCH_TIME 0.1
 
 /* Held frames are whole video frames (1.3 MB each on vtest.avi, 3 to 8 MB at 1080p): at most
  * this many seconds of the capture rate are held (never fewer than the default latency), which
@@ -156,6 +158,7 @@ struct GstLocomotionDecodePrivate {
   bool smooth_phase = DEFAULT_PROP_SMOOTH_PHASE;
   double silhouette_weight = DEFAULT_PROP_SILHOUETTE_WEIGHT;
   double heading_search = DEFAULT_PROP_HEADING_SEARCH;
+  double heading_search_time = DEFAULT_PROP_HEADING_SEARCH_TIME;
 
   /* Set up at start. */
   std::unique_ptr<locomotion::LocomotionModel> model;
@@ -413,6 +416,18 @@ gst_locomotion_decode_class_init (GstLocomotionDecodeClass *klass)
           "the camera. Costs two more "
           "template matches per track and frame; 0: the tracker's heading only",
           0.0, 45.0, DEFAULT_PROP_HEADING_SEARCH, ready));
+  /**
+   * GstLocomotionDecode:heading-search-time:
+   *
+   * How long (seconds) each searched heading's fit is averaged before one is taken.
+   */
+  g_object_class_install_property (gobject_class, PROP_HEADING_SEARCH_TIME,
+      g_param_spec_double ("heading-search-time", "Heading search time",
+          "With heading-search, each heading's best template fit is averaged over about this "
+          "many seconds (an exponential average) and the frame's evidence is taken at the "
+          "heading of the lowest average. Chosen afresh each frame (0), the heading follows the "
+          "noise of the fits and the decoded phase can stall or swap the legs with it",
+          0.0, 10.0, DEFAULT_PROP_HEADING_SEARCH_TIME, ready));
 
   gst_element_class_set_static_metadata (element_class, "Locomotion decoder", "Analyzer/Video",
       "Decodes walk, run or stand, the gait phase and the 3D pose of each tracked person from "
@@ -527,6 +542,9 @@ gst_locomotion_decode_set_property (
     case PROP_HEADING_SEARCH:
       p->heading_search = g_value_get_double (value);
       break;
+    case PROP_HEADING_SEARCH_TIME:
+      p->heading_search_time = g_value_get_double (value);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -587,6 +605,9 @@ gst_locomotion_decode_get_property (
       break;
     case PROP_HEADING_SEARCH:
       g_value_set_double (value, p->heading_search);
+      break;
+    case PROP_HEADING_SEARCH_TIME:
+      g_value_set_double (value, p->heading_search_time);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -951,6 +972,7 @@ gst_locomotion_decode_setup (GstLocomotionDecode *self)
     params.speed.weight = p->speed_weight;
     params.silhouette_weight = p->silhouette_weight;
     params.heading_search_deg = p->heading_search;
+    params.heading_search_time_s = p->heading_search_time;
     params.stand = p->stand_template ? locomotion::StandLikelihood::StillTemplate
                                      : locomotion::StandLikelihood::Fixed;
     params.keep_sequence = !p->offline_path.empty () || !p->bvh_path.empty ();

@@ -168,6 +168,10 @@ LocomotionDecoder::LocomotionDecoder(const LocomotionModel &model, const Camera 
     throw std::invalid_argument("LocomotionDecoder: heading_search_deg must be 0 to 90 degrees, "
                                 "got " +
                                 std::to_string(params.heading_search_deg));
+  if (!(params.heading_search_time_s >= 0) || !std::isfinite(params.heading_search_time_s))
+    throw std::invalid_argument(
+        "LocomotionDecoder: heading_search_time_s must be 0 or more seconds, got " +
+        std::to_string(params.heading_search_time_s));
   if (!(params.sigma > 0))
     throw std::invalid_argument("LocomotionDecoder: sigma must be positive, got " +
                                 std::to_string(params.sigma));
@@ -178,6 +182,8 @@ LocomotionDecoder::LocomotionDecoder(const LocomotionModel &model, const Camera 
   // speed.
   const int half = int(std::lround(0.5 * params.speed_window_s * fps));
   speed_half_window_ = half >= 1 ? std::min(half, params.latency) : 0;
+  if (params.heading_search_time_s > 0)
+    heading_rate_ = 1.0 - std::exp(-1.0 / (params.heading_search_time_s * fps));
   if (!(params.facing_search_speed >= 0) || !std::isfinite(params.facing_search_speed) ||
       params.facing_directions < 2 || params.facing_directions > 64 ||
       !(params.facing_time_s > 0) || !std::isfinite(params.facing_time_s) ||
@@ -446,22 +452,30 @@ void LocomotionDecoder::push(std::int64_t frame, const std::vector<TrackObservat
       } else {
         ts.match = templates_.match(camera_, p, *t.flow);
         if (params_.heading_search_deg > 0) {
-          // The templates turned either way too; the heading whose best template fits best wins
-          // (the tracker's own on ties).
+          // The templates turned either way too. Each heading's best distance is averaged over
+          // heading_search_time_s, and the frame's evidence is the match at the heading of the
+          // lowest average (the tracker's own on ties).
           const double tracked = p.heading, turn = params_.heading_search_deg * M_PI / 180.0;
-          double chosen = tracked, fit = best_distance(ts.match);
-          for (double heading : {tracked - turn, tracked + turn}) {
-            p.heading = heading;
-            const TemplateMatch &turned = templates_.match(camera_, p, *t.flow);
-            if (best_distance(turned) < fit) {
-              fit = best_distance(turned);
-              chosen = heading;
-              ts.match = turned;
+          const std::array<double, 3> headings{tracked, tracked - turn, tracked + turn};
+          std::array<TemplateMatch, 2> turned;
+          size_t chosen = 0;
+          for (size_t h = 0; h < headings.size(); ++h) {
+            if (h > 0) {
+              p.heading = headings[h];
+              turned[h - 1] = templates_.match(camera_, p, *t.flow);
             }
+            const double d = best_distance(h == 0 ? ts.match : turned[h - 1]);
+            double &cost = ts.heading_cost[h];
+            if (std::isfinite(d))
+              cost = std::isfinite(cost) ? cost + heading_rate_ * (d - cost) : d;
+            if (std::isfinite(cost) && !(ts.heading_cost[chosen] <= cost))
+              chosen = h;
           }
+          if (chosen > 0)
+            ts.match = turned[chosen - 1];
           // The silhouette reads the templates where the last match() placed them.
-          p.heading = chosen;
-          if (params_.silhouette_weight > 0 && t.mask && chosen != tracked + turn)
+          p.heading = headings[chosen];
+          if (params_.silhouette_weight > 0 && t.mask && chosen != headings.size() - 1)
             ts.match = templates_.match(camera_, p, *t.flow);
         }
       }

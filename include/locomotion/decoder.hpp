@@ -81,12 +81,33 @@ struct DecoderParams {
   // benchmark toward_away_640 (other people, never tuned on) 57.6, 54.4, 49.9 %.
   double silhouette_weight = 0;
   // The templates are also drawn turned this far (degrees) either way from the tracker's
-  // heading, and the heading whose best template fits the flow best is kept for that frame's
-  // evidence: a tracker's heading comes from its filtered velocity and is off by 8-12° on
-  // average (a 90th percentile of 23-40°) for people walking along the line of sight
-  // (bench/tuning/toward_away_*), where the depth of their feet is measured worst. 0: the
-  // tracker's heading only (one match instead of three).
-  double heading_search_deg = 0;
+  // heading, and the heading whose best template fits the flow best (averaged over
+  // heading_search_time_s) gives that frame's evidence: a tracker's heading comes from its
+  // filtered velocity and is off by 8-12° on average (a 90th percentile of 23-40°) for people
+  // walking along the line of sight (bench/tuning/toward_away_*), where the depth of their feet
+  // is measured worst. 0: the tracker's heading only (one match instead of three). 20 by
+  // default: bench/tune-decoder.sh at 0, 10, 20, 30° (the heading chosen each frame,
+  // heading_search_time_s 0), phases within ±1: tracking_tune 83.6, 88.5, 89.7, 88.1 %
+  // (half-cycle errors 31, 13, 11, 15); speeds_tune 80.2, 80.2, 83.2, 75.8 %;
+  // other_subject_10fps 76.3, 88.9, 88.1, 74.8 %; small_far_tune 19.5, 48.8, 40.9, 12.5 %;
+  // within ±2 toward_away_tune 73.5, 77.1, 79.4, 77.5 % and toward_away_other_tune 70.5, 69.1,
+  // 76.1, 72.5 %; vtest 0-399 walk/stand balanced accuracy 0.956, 0.946, 0.956, 0.956.
+  double heading_search_deg = 20;
+  // Each heading's best distance is averaged over about this long (an exponential average of
+  // that time constant, in seconds) and the frame's evidence is taken at the lowest average.
+  // Chosen afresh each frame (0), the heading follows the noise of the fits, and with it the
+  // phase: on tests/scenes/walk_stand_run.json (a walker 20° off the line of sight, going away)
+  // the decoded phase stood still for 40 frames. bench/tune-decoder.sh, heading-search=20 at
+  // 0, 0.05, 0.1, 0.2, 0.3 s: phases within ±1 on tracking_tune 89.7, 88.8, 87.9, 90.0, 89.5 %;
+  // speeds_tune 83.2, 88.5, 88.3, 88.1, 87.4 %; other_subject_10fps 88.1, 83.7, 83.7, 80.7,
+  // 82.2 %; small_far_tune 40.9, 41.9, 36.7, 33.0, 25.6 %; within ±2 toward_away_tune 79.4,
+  // 80.9, 81.5, 77.5, 74.9 % and toward_away_other_tune 76.1, 73.0, 77.1, 74.4, 72.8 %;
+  // half-cycle errors over those six scenes 45, 22, 23, 21, 21; vtest 0-399 walk/stand
+  // balanced accuracy 0.956 at each. Two other choices lost phases on every one of those six
+  // scenes against the plain best fit: keeping the tracker's heading unless a turned one fits
+  // better by a margin (5, 10, 20 % of the distance), and weighing the three headings'
+  // likelihoods together (equal priors).
+  double heading_search_time_s = 0.1;
   SpeedPriorParams speed = [] {
     SpeedPriorParams p;
     p.tracker_noise_sd = 0.3;
@@ -245,6 +266,9 @@ private:
     // distance, and the direction in use (-1: none yet).
     std::vector<double> facing_cost;
     int facing = -1;
+    // Heading search: each heading's averaged best distance (the tracker's, turned one way,
+    // turned the other; NaN until it has one).
+    std::array<double, 3> heading_cost{NAN, NAN, NAN};
   };
   struct Slot {
     DecodedTrack decided;
@@ -286,6 +310,7 @@ private:
   Hfsm hfsm_;
   SpeedPrior prior_;
   int speed_half_window_ = 0; // h, frames
+  double heading_rate_ = 1;   // the heading search's averaging weight of a new frame
   MotionTemplates templates_;
   std::map<int, TrackState> tracks_;
   // Held frames, oldest first; a vector (the oldest leaves by a short move of the rest) so that

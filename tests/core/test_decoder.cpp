@@ -1013,7 +1013,9 @@ TEST(Decoder, SilhouetteTermSaysWhichPhaseNotWhichMode)
 }
 
 // heading-search: a person whose legs move as the templates turned 20° from the tracker's heading
-// are drawn is fitted exactly with the search and not without it; out-of-range turns are refused.
+// are drawn is fitted exactly with the search and not without it; when they turn to the tracker's
+// heading, a choice made afresh each frame follows at once, one averaged over a second does not
+// yet; out-of-range settings are refused.
 TEST(Decoder, HeadingSearchFitsAPersonTheTrackerSeesTurned)
 {
   REQUIRE_MODEL(model);
@@ -1051,9 +1053,36 @@ TEST(Decoder, HeadingSearchFitsAPersonTheTrackerSeesTurned)
       EXPECT_GT(m->distance[size_t(state)], 0.05);
     }
   }
+  const FlowField turned = observed;
+  TemplatePlacement straight = truth;
+  straight.heading = t.heading;
+  FlowField ahead;
+  render.render(cam, straight, state, cv::Rect(160, 120, 320, 330), 2, ahead);
+  for (const double time_s : {0.0, 1.0}) {
+    DecoderParams params;
+    params.heading_search_deg = 20.0;
+    params.heading_search_time_s = time_s;
+    LocomotionDecoder decoder(model, cam, kFps, params);
+    t.flow = &turned;
+    for (int i = 0; i < 10; ++i)
+      decoder.push(i, {t});
+    t.flow = &ahead;
+    decoder.push(10, {t});
+    const TemplateMatch *m = decoder.last_match(1);
+    ASSERT_NE(m, nullptr);
+    if (time_s == 0.0)
+      EXPECT_NEAR(m->distance[size_t(state)], 0.0, 1e-9) << "the tracker's heading, at once";
+    else
+      EXPECT_GT(m->distance[size_t(state)], 0.05) << "still the turned heading's average";
+  }
   for (const double bad : {-1.0, 91.0, kNaN}) {
     DecoderParams params;
     params.heading_search_deg = bad;
+    EXPECT_THROW(LocomotionDecoder(model, cam, kFps, params), std::invalid_argument) << bad;
+  }
+  for (const double bad : {-0.1, std::numeric_limits<double>::infinity(), kNaN}) {
+    DecoderParams params;
+    params.heading_search_time_s = bad;
     EXPECT_THROW(LocomotionDecoder(model, cam, kFps, params), std::invalid_argument) << bad;
   }
 }

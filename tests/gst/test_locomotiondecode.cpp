@@ -181,19 +181,24 @@ TEST(LocomotionDecode, SpeedWindowAndStandTemplateReadBack)
   }
 }
 
-// silhouette-weight and heading-search: off by default, read back as set; with a weight the decoder
-// reads bgsub's mask, and says once when there is none (the phase then comes from the flow).
+// silhouette-weight (off by default), heading-search (20° by default) and heading-search-time
+// (0.1 s) read back as set; with a weight the decoder reads bgsub's mask, and says once when
+// there is none (the phase then comes from the flow).
 TEST(LocomotionDecode, SilhouetteWeightReadsTheMaskOrWarnsOnce)
 {
-  for (const auto &[props, want] :
-       {std::tuple{"", 0.0}, std::tuple{"silhouette-weight=1.5 heading-search=20", 1.5}}) {
+  for (const auto &[props, want, turn_wanted, time_wanted] :
+       {std::tuple{"", 0.0, 20.0, 0.1},
+        std::tuple{"silhouette-weight=1.5 heading-search=0", 1.5, 0.0, 0.1},
+        std::tuple{"heading-search=35 heading-search-time=0", 0.0, 35.0, 0.0}}) {
     Harness t(props);
     GstElement *e = gst_harness_find_element(t.h, "locomotiondecode");
     ASSERT_NE(e, nullptr);
-    gdouble weight = -1, turn = -1;
-    g_object_get(e, "silhouette-weight", &weight, "heading-search", &turn, NULL);
+    gdouble weight = -1, turn = -1, time_s = -1;
+    g_object_get(e, "silhouette-weight", &weight, "heading-search", &turn, "heading-search-time",
+                 &time_s, NULL);
     EXPECT_DOUBLE_EQ(weight, want) << props;
-    EXPECT_DOUBLE_EQ(turn, want == 0 ? 0.0 : 20.0) << props;
+    EXPECT_DOUBLE_EQ(turn, turn_wanted) << props;
+    EXPECT_DOUBLE_EQ(time_s, time_wanted) << props;
     GParamSpec *spec = g_object_class_find_property(G_OBJECT_GET_CLASS(e), "silhouette-weight");
     ASSERT_NE(spec, nullptr);
     EXPECT_NE(std::string(g_param_spec_get_blurb(spec)).find("line of sight"), std::string::npos);
