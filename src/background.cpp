@@ -364,6 +364,10 @@ BackgroundSubtractor::BackgroundSubtractor(const BackgroundParams &params) : par
     throw std::invalid_argument("shadow window must be an odd number of pixels from 3 to 31");
   if (!(params_.shadow_min_texture >= 0))
     throw std::invalid_argument("shadow minimum texture must not be negative (gray levels)");
+  if (!(params_.cleanup_statures >= 0) || !(params_.small_person_area >= 0) ||
+      !(params_.min_fitted_height >= 0))
+    throw std::invalid_argument(
+        "clean-up statures, small-person area and fitted height must not be negative");
   set_learning_rate(params_.learning_rate);
   set_cleanup(params_.morph_size, params_.min_blob_area);
   set_in_place(params_.in_place);
@@ -391,6 +395,38 @@ void BackgroundSubtractor::set_cleanup(int morph_size, int min_blob_area)
   params_.min_blob_area = min_blob_area;
   kernel_ = morph_size > 0 ? cv::getStructuringElement(cv::MORPH_ELLIPSE, {morph_size, morph_size})
                            : cv::Mat();
+  fit_cleanup();
+}
+
+void BackgroundSubtractor::set_person_heights(const std::vector<float> &rows)
+{
+  person_heights_ = rows;
+  fit_cleanup();
+}
+
+void BackgroundSubtractor::fit_cleanup()
+{
+  row_cleaned_.clear();
+  row_min_area_.clear();
+  some_rows_kept_ = false;
+  if (person_heights_.empty())
+    return;
+  const size_t n = person_heights_.size();
+  row_cleaned_.assign(n, 1);
+  row_min_area_.assign(n, params_.min_blob_area);
+  for (size_t y = 0; y < n; ++y) {
+    const double h = person_heights_[y];
+    if (!(h >= params_.min_fitted_height))
+      continue; // no ground seen there, or people too small to find: the settings as given
+    if (params_.cleanup_statures > 0 && params_.morph_size > 0 &&
+        h < params_.cleanup_statures * params_.morph_size) {
+      row_cleaned_[y] = 0;
+      some_rows_kept_ = true;
+    }
+    if (params_.small_person_area > 0)
+      row_min_area_[y] = std::min(params_.min_blob_area,
+                                  static_cast<int>(std::ceil(params_.small_person_area * h * h)));
+  }
 }
 
 void BackgroundSubtractor::create()
@@ -646,14 +682,23 @@ void BackgroundSubtractor::finish(const cv::Mat &frame, cv::Mat &mask, std::vect
   // Shadows (127) are not foreground: threshold them away before the clean-up so that they do
   // not join people to their shadows.
   cv::threshold(raw_, mask, kMaskShadow, kMaskForeground, cv::THRESH_BINARY);
+  // Person heights for another frame size (set before a resize) are not this frame's.
+  const bool fitted = row_min_area_.size() == static_cast<size_t>(mask.rows);
   if (!kernel_.empty()) {
+    const bool keep_small = fitted && some_rows_kept_;
+    if (keep_small)
+      mask.copyTo(uncleaned_);
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, kernel_);
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel_);
+    if (keep_small)
+      keep_small_regions(mask);
   }
   in_place_.update(frame);
   if (in_place_.any())
     cv::max(mask, in_place_.region(), mask);
-  find_blobs(mask, params_.min_blob_area, blobs, labels_, stats_, centroids_);
+  static const std::vector<int> same_everywhere;
+  find_blobs(mask, params_.min_blob_area, fitted ? row_min_area_ : same_everywhere, blobs, labels_,
+             stats_, centroids_);
   if (!keep_shadows || !params_.detect_shadows)
     return;
   // Shadows shown where the cleaned mask is background; in place, no temporary masks per frame.
@@ -666,15 +711,54 @@ void BackgroundSubtractor::finish(const cv::Mat &frame, cv::Mat &mask, std::vect
   }
 }
 
+void BackgroundSubtractor::keep_small_regions(cv::Mat &mask)
+{
+  // A region's bottom row is where its feet would be: that row's person tells its size (rows
+  // above it see farther ground, and smaller people, than the one whose body covers them).
+  const int n =
+      cv::connectedComponentsWithStats(uncleaned_, labels_, stats_, centroids_, 8, CV_32S);
+  for (int i = 1; i < n; ++i) {
+    const cv::Rect r(stats_.at<int>(i, cv::CC_STAT_LEFT), stats_.at<int>(i, cv::CC_STAT_TOP),
+                     stats_.at<int>(i, cv::CC_STAT_WIDTH), stats_.at<int>(i, cv::CC_STAT_HEIGHT));
+    if (row_cleaned_[static_cast<size_t>(r.y + r.height - 1)])
+      continue;
+    // Inside its box: its own pixels as found, the background around them as found too (no
+    // closing); other regions' pixels as cleaned.
+    for (int y = r.y; y < r.y + r.height; ++y) {
+      uchar *m = mask.ptr<uchar>(y);
+      const int *l = labels_.ptr<int>(y);
+      for (int x = r.x; x < r.x + r.width; ++x)
+        if (l[x] == i)
+          m[x] = kMaskForeground;
+        else if (l[x] == 0)
+          m[x] = kMaskBackground;
+    }
+  }
+}
+
 void find_blobs(cv::Mat &mask, int min_area, std::vector<Blob> &blobs, cv::Mat &labels,
                 cv::Mat &stats, cv::Mat &centroids)
 {
+  static const std::vector<int> same_everywhere;
+  find_blobs(mask, min_area, same_everywhere, blobs, labels, stats, centroids);
+}
+
+void find_blobs(cv::Mat &mask, int min_area, const std::vector<int> &row_min_area,
+                std::vector<Blob> &blobs, cv::Mat &labels, cv::Mat &stats, cv::Mat &centroids)
+{
   blobs.clear();
+  const bool per_row = row_min_area.size() == static_cast<size_t>(mask.rows);
   const int n = cv::connectedComponentsWithStats(mask, labels, stats, centroids, 8, CV_32S);
+  auto needed = [&](int i) {
+    if (!per_row)
+      return min_area;
+    const int bottom = stats.at<int>(i, cv::CC_STAT_TOP) + stats.at<int>(i, cv::CC_STAT_HEIGHT) - 1;
+    return row_min_area[static_cast<size_t>(bottom)];
+  };
   bool dropped = false;
   for (int i = 1; i < n; ++i) {
     const int area = stats.at<int>(i, cv::CC_STAT_AREA);
-    if (area < min_area) {
+    if (area < needed(i)) {
       dropped = true;
       continue;
     }
@@ -689,7 +773,7 @@ void find_blobs(cv::Mat &mask, int min_area, std::vector<Blob> &blobs, cv::Mat &
     return;
   // Clear the small components from the mask, touching only their boxes.
   for (int i = 1; i < n; ++i) {
-    if (stats.at<int>(i, cv::CC_STAT_AREA) >= min_area)
+    if (stats.at<int>(i, cv::CC_STAT_AREA) >= needed(i))
       continue;
     const cv::Rect r(stats.at<int>(i, cv::CC_STAT_LEFT), stats.at<int>(i, cv::CC_STAT_TOP),
                      stats.at<int>(i, cv::CC_STAT_WIDTH), stats.at<int>(i, cv::CC_STAT_HEIGHT));

@@ -53,6 +53,21 @@ double across_px_per_m(const Camera &camera, const Eigen::Vector3d &ground)
   return cv::norm(camera.project(ground + 0.5 * right) - camera.project(ground - 0.5 * right));
 }
 
+void person_image_heights(const Camera &camera, double height_m, std::vector<double> &rows)
+{
+  const cv::Size size = camera.image_size();
+  rows.assign(static_cast<size_t>(std::max(0, size.height)), 0.0);
+  const double x = size.width / 2.0 - 0.5;
+  for (int y = 0; y < size.height; ++y) {
+    const auto foot = camera.ground_point({x, double(y)});
+    if (!foot)
+      continue;
+    const double h = camera.pixel_height(*foot, height_m);
+    if (std::isfinite(h) && h > 0)
+      rows[static_cast<size_t>(y)] = h;
+  }
+}
+
 double foreground_fraction(const cv::Mat &mask, double mask_scale, const cv::Rect &frame_box)
 {
   const cv::Rect r = to_mask(frame_box, mask_scale, mask.size());

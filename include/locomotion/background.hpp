@@ -48,6 +48,18 @@ struct BackgroundParams {
   int morph_size = 3;
   // Connected components smaller than this many pixels (in processing resolution) are dropped.
   int min_blob_area = 50;
+  // Where the image height of the smallest person is known (set_person_heights), the clean-up
+  // fits the people there, by the row of each region's bottom (where its feet would be). A leg
+  // is about a twelfth of a stature wide: a region whose person there is shorter than
+  // cleanup_statures times morph_size is neither opened nor closed (the kernel would erase the
+  // legs of a person 25 px tall). It is kept from small_person_area times the square of that
+  // height up (a fifth of the box, a quarter as wide as tall, of that person: a head and
+  // shoulders, or a leg), when that is below min_blob_area. 0 turns either off. Rows whose
+  // person is shorter than min_fitted_height px keep the settings as given: such people are
+  // noise-sized, and so is what would be kept there (near the horizon).
+  double cleanup_statures = 12.0;
+  double small_person_area = 0.05;
+  double min_fitted_height = 16.0;
   // People who move in place from the first frame on (a treadmill), whom the model learns into
   // the background: found by their motion and added to the mask (InPlaceMotion).
   InPlaceParams in_place;
@@ -143,6 +155,13 @@ public:
   void set_learning_rate(double rate);
   void set_cleanup(int morph_size, int min_blob_area);
   void set_in_place(const InPlaceParams &params);
+  // The image height (processing pixels) of the smallest person that matters, standing with the
+  // feet on each row of the frame (one value per row; 0 where the row does not see the ground),
+  // as a tracker with a calibrated camera knows it: the clean-up then fits the people's size
+  // (see cleanup_statures, small_person_area). Empty, or of another length than the frame's
+  // rows: unknown, the clean-up is the same everywhere. Takes effect at the next frame.
+  void set_person_heights(const std::vector<float> &rows);
+  const std::vector<float> &person_heights() const { return person_heights_; }
 
   const BackgroundParams &params() const { return params_; }
   // Frames fed since the last reset.
@@ -184,6 +203,17 @@ private:
   long frames_ = 0;
   cv::Mat kernel_;
   cv::Mat raw_, labels_, stats_, centroids_;
+  // See set_person_heights; per row of the frame, whether the kernel fits the people there and
+  // the smallest component kept whose bottom is there (both empty: the same everywhere).
+  std::vector<float> person_heights_;
+  std::vector<unsigned char> row_cleaned_;
+  std::vector<int> row_min_area_;
+  bool some_rows_kept_ = false; // a row is not cleaned
+  cv::Mat uncleaned_;
+  // Restores into the cleaned mask the regions of uncleaned_ whose bottom row is not cleaned.
+  void keep_small_regions(cv::Mat &mask);
+  // Applies person_heights_ to the current settings (after set_cleanup, set_person_heights).
+  void fit_cleanup();
   InPlaceMotion in_place_;
   // Scratch of the held apply: clipped rectangles, the background image, the frame with the
   // background pasted into the held rectangles, and the learning-free classification.
@@ -201,5 +231,9 @@ private:
 // mask as well. labels, stats and centroids are scratch buffers kept by the caller.
 void find_blobs(cv::Mat &mask, int min_area, std::vector<Blob> &blobs, cv::Mat &labels,
                 cv::Mat &stats, cv::Mat &centroids);
+// As above, but a component whose bottom row is y needs row_min_area[y] pixels (one value per
+// row of mask; min_area for all when empty).
+void find_blobs(cv::Mat &mask, int min_area, const std::vector<int> &row_min_area,
+                std::vector<Blob> &blobs, cv::Mat &labels, cv::Mat &stats, cv::Mat &centroids);
 
 } // namespace locomotion

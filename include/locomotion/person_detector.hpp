@@ -83,6 +83,12 @@ struct PersonHypothesis {
 // a ground point: the scale at which a person's width is seen.
 double across_px_per_m(const Camera &camera, const Eigen::Vector3d &ground);
 
+// Image height (pixels) of a person height_m tall standing with the feet on each image row, at
+// the middle column, into rows (one value per row of the camera's image; 0 where the row does
+// not see the ground, or the person would not be in front of the camera): what a background
+// model needs to fit its clean-up to the people's size (BackgroundSubtractor::set_person_heights).
+void person_image_heights(const Camera &camera, double height_m, std::vector<double> &rows);
+
 // Fraction of a frame-pixel box that is foreground (255) in a mask mask_scale times coarser than
 // the frame; 0 for a box outside the mask.
 double foreground_fraction(const cv::Mat &mask, double mask_scale, const cv::Rect &frame_box);

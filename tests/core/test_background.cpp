@@ -250,6 +250,135 @@ TEST(BackgroundSubtractor, SmallBlobsAreDropped)
   EXPECT_EQ(cv::countNonZero(mask), 100);
 }
 
+TEST(BackgroundSubtractor, SmallBlobsAreDroppedByTheirBottomRowsMinimum)
+{
+  cv::Mat mask = cv::Mat::zeros(50, 50, CV_8U);
+  mask(cv::Rect(2, 2, 3, 3)).setTo(255);   // 9 px, bottom row 4
+  mask(cv::Rect(20, 30, 3, 3)).setTo(255); // 9 px, bottom row 32
+  std::vector<int> row_min(50, 20);
+  for (int y = 25; y < 50; ++y)
+    row_min[size_t(y)] = 5;
+  std::vector<Blob> blobs;
+  cv::Mat l, s, c;
+  find_blobs(mask, 20, row_min, blobs, l, s, c);
+  ASSERT_EQ(blobs.size(), 1u);
+  EXPECT_EQ(blobs[0].box, cv::Rect(20, 30, 3, 3));
+  EXPECT_EQ(cv::countNonZero(mask), 9);
+  // A table of another length than the mask's rows is not used: the one minimum applies.
+  find_blobs(mask, 20, std::vector<int>(10, 5), blobs, l, s, c);
+  EXPECT_TRUE(blobs.empty());
+}
+
+namespace
+{
+
+// A far person's silhouette on a textured background: a body 4 px wide over two legs 2 px
+// wide (the part the clean-up's opening erases), bright so that it is never shadow. Returns the
+// blobs found in its last frame, after `heights` (if any) were given to the subtractor.
+std::vector<Blob> thin_figure_blobs(const std::vector<float> *heights, cv::Mat *mask_out = nullptr)
+{
+  const cv::Size size(160, 120);
+  const cv::Mat bg = make_background(size);
+  std::mt19937 rng(11);
+  BackgroundSubtractor sub; // morph_size 3, min_blob_area 50
+  if (heights)
+    sub.set_person_heights(*heights);
+  cv::Mat mask;
+  std::vector<Blob> blobs;
+  for (int i = 0; i < 40; ++i) {
+    cv::Mat frame = bg.clone();
+    if (i >= 30) {
+      const int x = 40 + 2 * (i - 30);
+      frame(cv::Rect(x, 50, 4, 12)).setTo(cv::Scalar(240, 240, 250)); // 48 px
+      frame(cv::Rect(x - 1, 62, 2, 12)).setTo(cv::Scalar(240, 240, 250));
+      frame(cv::Rect(x + 3, 62, 2, 12)).setTo(cv::Scalar(240, 240, 250));
+    }
+    add_noise(frame, rng);
+    sub.apply(frame, mask, blobs);
+  }
+  if (mask_out)
+    *mask_out = mask.clone();
+  return blobs;
+}
+
+} // namespace
+
+TEST(BackgroundSubtractor, CleanupFitsSmallPeopleWhereTheirHeightIsKnown)
+{
+  // Without heights the opening erases the legs and the body alone (at most 48 px) is below
+  // the 50 px minimum: nothing is left.
+  EXPECT_TRUE(thin_figure_blobs(nullptr).empty());
+  // People 24 px tall everywhere: too small for a 3 px kernel (12 × 3 = 36 px), so the mask is
+  // not opened and the whole figure (96 px) is one blob.
+  const std::vector<float> small(120, 24.0f);
+  cv::Mat mask;
+  const std::vector<Blob> found = thin_figure_blobs(&small, &mask);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].box, cv::Rect(57, 50, 6, 24));
+  EXPECT_EQ(found[0].area, 96);
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(57, 62, 2, 12)) == kMaskForeground), 24); // a leg
+  // People 100 px tall: the kernel fits their legs, the clean-up is the usual one.
+  const std::vector<float> large(120, 100.0f);
+  EXPECT_TRUE(thin_figure_blobs(&large).empty());
+  // Heights for another frame size are not used.
+  const std::vector<float> other(60, 24.0f);
+  EXPECT_TRUE(thin_figure_blobs(&other).empty());
+  // A region's size is its bottom row's: a figure whose feet (row 73) stand where people are
+  // 100 px tall is opened as usual (its legs erased), though rows above it see smaller people;
+  // one whose feet stand where they are 24 px tall keeps its legs.
+  const cv::Rect leg(57, 62, 2, 12);
+  std::vector<float> rising(120, 24.0f);
+  std::fill(rising.begin() + 70, rising.end(), 100.0f);
+  thin_figure_blobs(&rising, &mask);
+  EXPECT_EQ(cv::countNonZero(mask(leg) == kMaskForeground), 0);
+  std::fill(rising.begin() + 70, rising.end(), 24.0f);
+  std::fill(rising.begin(), rising.begin() + 70, 100.0f);
+  EXPECT_EQ(thin_figure_blobs(&rising, &mask).size(), 1u);
+  EXPECT_EQ(cv::countNonZero(mask(leg) == kMaskForeground), 24);
+  // People shorter than min_fitted_height (16 px) are noise-sized: the usual clean-up.
+  const std::vector<float> tiny(120, 12.0f);
+  EXPECT_TRUE(thin_figure_blobs(&tiny).empty());
+}
+
+TEST(BackgroundSubtractor, SmallPeopleKeepSmallerRegions)
+{
+  BackgroundParams p;
+  p.morph_size = 0; // the minimum area alone
+  p.min_blob_area = 50;
+  BackgroundSubtractor sub(p);
+  const cv::Size size(160, 120);
+  const cv::Mat bg = make_background(size);
+  std::mt19937 rng(3);
+  cv::Mat mask;
+  std::vector<Blob> blobs;
+  auto last_blobs = [&](size_t expected) {
+    for (int i = 0; i < 40; ++i) {
+      cv::Mat frame = bg.clone();
+      if (i >= 30)
+        frame(cv::Rect(40 + 2 * (i - 30), 50, 5, 8)).setTo(cv::Scalar(240, 240, 250)); // 40 px
+      add_noise(frame, rng);
+      sub.apply(frame, mask, blobs);
+    }
+    EXPECT_EQ(blobs.size(), expected);
+  };
+  last_blobs(0);
+  // A person 30 px tall there: 0.05 × 30² = 45 px are needed, the region is too small.
+  sub.reset();
+  sub.set_person_heights(std::vector<float>(120, 30.0f));
+  last_blobs(0);
+  // 25 px tall: 32 px are enough (a fifth of such a person's box).
+  sub.reset();
+  sub.set_person_heights(std::vector<float>(120, 25.0f));
+  last_blobs(1);
+  // Larger people never raise the minimum above min_blob_area; no heights: as before.
+  sub.reset();
+  sub.set_person_heights({});
+  last_blobs(0);
+  BackgroundParams bad;
+  bad.small_person_area = -1;
+  EXPECT_THROW(BackgroundSubtractor{bad}, std::invalid_argument);
+}
+
 TEST(BackgroundSubtractor, SizeChangeResetsTheModel)
 {
   BackgroundSubtractor sub;

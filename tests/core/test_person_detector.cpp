@@ -322,3 +322,29 @@ TEST(PersonDetector, PiecesInsideAnExpectedBoxMakeOnePerson)
   detector.detect(scene.mask, scene.scale, scene.blobs(), cam, {expected, beside}, people);
   EXPECT_TRUE(people.empty());
 }
+
+TEST(PersonDetector, PersonImageHeightsPerRow)
+{
+  // The small_far camera: the horizon at row 239.5 - 540 tan 10° ≈ 144.3.
+  locomotion::SimpleCameraSpec s;
+  s.image_width = 640;
+  s.image_height = 480;
+  s.focal_length_px = 540;
+  s.camera_height_m = 6.5;
+  s.tilt_deg = 10;
+  const Camera cam = Camera::from_simple(s);
+  std::vector<double> rows;
+  person_image_heights(cam, 1.5, rows);
+  ASSERT_EQ(rows.size(), 480u);
+  for (int y = 0; y <= 144; ++y)
+    EXPECT_EQ(rows[size_t(y)], 0.0) << "row " << y << " is above the horizon";
+  for (int y = 146; y < 480; ++y) {
+    const auto foot = cam.ground_point({319.5, double(y)});
+    ASSERT_TRUE(foot);
+    EXPECT_NEAR(rows[size_t(y)], cam.pixel_height(*foot, 1.5), 1e-9);
+    EXPECT_GT(rows[size_t(y)], rows[size_t(y - 1)]); // nearer rows, taller people
+  }
+  // A person 1.5 m tall 33 m away is about 24 px tall.
+  const cv::Point2d foot = cam.project({0, 33, 0});
+  EXPECT_NEAR(rows[size_t(std::lround(foot.y))], 24.0, 1.0);
+}
