@@ -73,6 +73,7 @@ enum {
   PROP_MIN_BLOB_AREA,
   PROP_SHOW_MASK,
   PROP_IN_PLACE_TIME,
+  PROP_FIT_CLEANUP,
 };
 
 typedef enum {
@@ -94,6 +95,7 @@ typedef enum {
 #define DEFAULT_PROP_MIN_BLOB_AREA 100
 #define DEFAULT_PROP_SHOW_MASK FALSE
 #define DEFAULT_PROP_IN_PLACE_TIME 0.0
+#define DEFAULT_PROP_FIT_CLEANUP TRUE
 /* The frame rate in-place-time is counted at when the caps carry none. */
 #define IN_PLACE_DEFAULT_FPS 25.0
 
@@ -120,6 +122,7 @@ struct GstBgSubPrivate {
   int min_blob_area = DEFAULT_PROP_MIN_BLOB_AREA;
   bool show_mask = DEFAULT_PROP_SHOW_MASK;
   double in_place_time = DEFAULT_PROP_IN_PLACE_TIME;
+  bool fit_cleanup = DEFAULT_PROP_FIT_CLEANUP;
   /* A property that shapes the model changed: rebuild it at the next frame. */
   bool model_dirty = true;
   /* learning-rate, morph-size or min-blob-area changed: apply without a restart. */
@@ -146,6 +149,13 @@ struct GstBgSubPrivate {
   std::vector<cv::Rect> held_work;
   /* The streaming thread's copy of hold (taken under the lock, used outside it). */
   std::vector<cv::Rect> hold_copy;
+  /* humantrack's person heights per frame row (see loco_person_heights_event_new), under the
+   * object lock, and whether the model has not had them (or fit-cleanup changed) yet; the
+   * streaming thread's copy, and the same per processed row in processed pixels. */
+  std::vector<double> person_heights;
+  bool heights_dirty = false;
+  std::vector<double> heights_copy;
+  std::vector<float> heights_work;
 };
 
 struct _GstBgSub {
@@ -365,6 +375,29 @@ gst_bg_sub_class_init (GstBgSubClass *klass)
           "locomotiondecode speed-prior=false; counted at the caps' frame rate (25 fps when "
           "they have none); takes effect without a restart of the model",
           0.0, 60.0, DEFAULT_PROP_IN_PLACE_TIME, flags));
+  /**
+   * GstBgSub:fit-cleanup:
+   *
+   * Fits the mask's clean-up to the size of the people where humantrack, right after, says
+   * how tall the shortest person it accepts is on each row (from its camera), by the row of
+   * each region's bottom (where its feet would be). A leg is about a twelfth of a stature
+   * wide: a region whose person there is shorter than 12 times morph-size (36 px at 3) is
+   * neither opened nor closed, which would erase the legs of a far person 25 px tall and
+   * break them up; it is kept from a twentieth of the square of that height up (a fifth of
+   * such a person's box, a head or a leg), where that is less than min-blob-area. Rows where
+   * that person is shorter than 16 px (near the horizon) keep the usual clean-up: what would
+   * be kept there is noise-sized. Without humantrack, or off, the clean-up is the same
+   * everywhere.
+   */
+  g_object_class_install_property (gobject_class, PROP_FIT_CLEANUP,
+      g_param_spec_boolean ("fit-cleanup", "Fit clean-up to people",
+          "Fit morph-size and min-blob-area to the image height of the shortest person at "
+          "each region's bottom row, as humantrack downstream gives it from its camera: where "
+          "that person is 16 px or more but shorter than 12 times morph-size, the region is "
+          "not opened or closed (thin legs of far people stay) and needs only a fifth of that "
+          "person's box (0.05 times the height squared) when that is below min-blob-area; no "
+          "effect without humantrack",
+          DEFAULT_PROP_FIT_CLEANUP, flags));
 
   gst_element_class_set_static_metadata (element_class, "Background subtraction",
       "Filter/Analyzer/Video",
@@ -482,6 +515,10 @@ gst_bg_sub_set_property (GObject *object, guint prop_id, const GValue *value, GP
       p->in_place_time = g_value_get_double (value);
       p->tuning_dirty = true;
       break;
+    case PROP_FIT_CLEANUP:
+      p->fit_cleanup = g_value_get_boolean (value);
+      p->heights_dirty = true;
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -548,6 +585,9 @@ gst_bg_sub_get_property (GObject *object, guint prop_id, GValue *value, GParamSp
     case PROP_IN_PLACE_TIME:
       g_value_set_double (value, p->in_place_time);
       break;
+    case PROP_FIT_CLEANUP:
+      g_value_set_boolean (value, p->fit_cleanup);
+      break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
       break;
@@ -563,6 +603,8 @@ gst_bg_sub_stop (GstBaseTransform *trans)
   GST_OBJECT_LOCK (self);
   self->priv->hold.clear ();
   self->priv->hold_size = cv::Size ();
+  self->priv->person_heights.clear ();
+  self->priv->heights_dirty = true;
   self->priv->frame_size = cv::Size ();
   GST_OBJECT_UNLOCK (self);
   loco_buffer_pool_clear (&self->priv->mask_pool);
@@ -594,6 +636,16 @@ gst_bg_sub_src_event (GstBaseTransform *trans, GstEvent *event)
     GST_OBJECT_LOCK (self);
     self->priv->hold.swap (regions);
     self->priv->hold_size = cv::Size (w, h);
+    GST_OBJECT_UNLOCK (self);
+    gst_event_unref (event);
+    return TRUE;
+  }
+  std::vector<double> heights;
+  if (loco_person_heights_event_parse (event, heights)) {
+    GST_DEBUG_OBJECT (self, "person heights for %zu rows", heights.size ());
+    GST_OBJECT_LOCK (self);
+    self->priv->person_heights.swap (heights);
+    self->priv->heights_dirty = true;
     GST_OBJECT_UNLOCK (self);
     gst_event_unref (event);
     return TRUE;
@@ -679,6 +731,7 @@ struct BgSubSettings {
   bool rebuild = false;
   bool retune = false;
   bool show_mask = false;
+  bool heights = false; /* heights_copy is new for the model */
 };
 
 /* Called with the object lock held; only copies. */
@@ -710,6 +763,14 @@ gst_bg_sub_take_settings (GstBgSubPrivate *p, BgSubSettings &s)
   s.rebuild = p->model_dirty || !p->model;
   s.retune = p->tuning_dirty;
   s.show_mask = p->show_mask;
+  s.heights = p->heights_dirty || s.rebuild;
+  if (s.heights) {
+    if (p->fit_cleanup)
+      p->heights_copy.assign (p->person_heights.begin (), p->person_heights.end ());
+    else
+      p->heights_copy.clear ();
+  }
+  p->heights_dirty = false;
   p->model_dirty = false;
   p->tuning_dirty = false;
   /* Held regions: copied here, scaled to processed pixels outside the lock. */
@@ -763,6 +824,19 @@ gst_bg_sub_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame)
       p->model->set_learning_rate (s.params.learning_rate);
       p->model->set_cleanup (s.params.morph_size, s.params.min_blob_area);
       p->model->set_in_place (s.params.in_place);
+    }
+    if (s.heights) {
+      /* Frame rows to processed rows, heights to processed pixels (nearest row). */
+      p->heights_work.clear ();
+      const size_t rows = p->heights_copy.size ();
+      if (rows > 0) {
+        const double sy = (double)p->work_size.height / rows;
+        for (int y = 0; y < p->work_size.height; y++) {
+          const long r = std::clamp (std::lround ((y + 0.5) / sy - 0.5), 0L, (long)rows - 1);
+          p->heights_work.push_back ((float)(p->heights_copy[r] * sy));
+        }
+      }
+      p->model->set_person_heights (p->heights_work);
     }
     /* Held regions in processed pixels (the tracker's frames may have been scaled since). */
     p->held_work.clear ();

@@ -115,6 +115,8 @@ struct GstHumanTrackPrivate {
   bool warned_no_mask = false;
   bool sent_empty_hold = true;
   bool camera_event_due = true; /* the camera event goes out before the next buffer */
+  /* Scratch of the person-heights event sent upstream (see loco_person_heights_event_new). */
+  std::vector<double> person_heights;
   std::vector<locomotion::Blob> blobs;
   /* The frame's colours at the mask meta's frame size, for the tracker's appearance term. */
   LocoFrameConverter colours;
@@ -626,6 +628,14 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
     if (send_camera)
       gst_pad_push_event (GST_BASE_TRANSFORM_SRC_PAD (trans),
           loco_camera_event_new (*p->camera, fps_n, fps_n > 0 ? fps_d : 1));
+
+    /* bgsub before us fits its mask clean-up to the size of the shortest person we accept. */
+    if ((rebuild || send_camera) && p->tracker) {
+      locomotion::person_image_heights (
+          p->tracker->camera (), p->tracker->params ().detection.min_height_m, p->person_heights);
+      gst_pad_push_event (
+          GST_BASE_TRANSFORM_SINK_PAD (trans), loco_person_heights_event_new (p->person_heights));
+    }
 
     double t;
     if (!gst_human_track_time (self, buf, fps_n, fps_d, t)) {

@@ -118,3 +118,22 @@ loco_camera_event_parse (
   }
   return TRUE;
 }
+
+GstEvent *
+loco_person_heights_event_new (const std::vector<double> &heights)
+{
+  GstStructure *s = gst_structure_new_empty (LOCO_PERSON_HEIGHTS_EVENT);
+  loco_set_doubles (s, "heights", heights.data (), heights.size ());
+  return gst_event_new_custom (GST_EVENT_CUSTOM_UPSTREAM, s);
+}
+
+gboolean
+loco_person_heights_event_parse (GstEvent *event, std::vector<double> &heights)
+{
+  if (GST_EVENT_TYPE (event) != GST_EVENT_CUSTOM_UPSTREAM)
+    return FALSE;
+  const GstStructure *s = gst_event_get_structure (event);
+  if (!s || !gst_structure_has_name (s, LOCO_PERSON_HEIGHTS_EVENT))
+    return FALSE;
+  return loco_get_doubles (s, "heights", heights) ? TRUE : FALSE;
+}

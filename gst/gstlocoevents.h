@@ -26,6 +26,17 @@ GstEvent *loco_hold_regions_event_new (
 gboolean loco_hold_regions_event_parse (
     GstEvent *event, std::vector<cv::Rect> &regions, int &frame_width, int &frame_height);
 
+/* Name of the custom upstream event's structure. */
+#define LOCO_PERSON_HEIGHTS_EVENT "locomotion-person-heights"
+
+/* An upstream event giving, per row of a frame_height-row frame, the image height (frame pixels)
+ * of the shortest person humantrack accepts standing with the feet on that row (0 where the row
+ * does not see the ground), from its camera: bgsub fits its clean-up to the people's size. */
+GstEvent *loco_person_heights_event_new (const std::vector<double> &heights);
+
+/* Reads such an event; FALSE for any other event or a malformed one. */
+gboolean loco_person_heights_event_parse (GstEvent *event, std::vector<double> &heights);
+
 /* Name of the sticky downstream event's structure. */
 #define LOCO_CAMERA_EVENT "locomotion-camera"
 

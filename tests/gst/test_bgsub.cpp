@@ -10,6 +10,7 @@
 
 #include <functional>
 #include <string>
+#include <vector>
 
 using namespace loco_test;
 
@@ -252,21 +253,93 @@ TEST(BgSub, MinBlobAreaDropsSmallRegions)
   gst_buffer_unref(out);
 }
 
+namespace
+{
+
+// A far person (a body 4 px wide over legs 2 px wide, 24 px tall in all; k times that) walking
+// over the moving-square background (160 x 120, k times that), after `heights` (frame pixels
+// per frame row, as humantrack sends them) reached bgsub as humantrack's upstream event; the
+// last mask's blob count.
+guint thin_figure_blobs(const std::string &launch, const std::vector<double> *heights, int k = 1)
+{
+  Harness t(launch);
+  const cv::Size size(160 * k, 120 * k);
+  gst_harness_set_src_caps_str(t.h, caps_string("BGR", size.width, size.height).c_str());
+  GstVideoInfo info;
+  gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, size.width, size.height);
+  const cv::Mat bg = make_background(size);
+  GstBuffer *out = nullptr;
+  for (int i = 0; i < 40; ++i) {
+    cv::Mat frame = bg.clone();
+    if (i >= 30) {
+      const int x = 40 + 2 * (i - 30);
+      frame(cv::Rect(x * k, 50 * k, 4 * k, 12 * k)).setTo(cv::Scalar(240, 240, 250));
+      frame(cv::Rect((x - 1) * k, 62 * k, 2 * k, 12 * k)).setTo(cv::Scalar(240, 240, 250));
+      frame(cv::Rect((x + 3) * k, 62 * k, 2 * k, 12 * k)).setTo(cv::Scalar(240, 240, 250));
+    }
+    if (out)
+      gst_buffer_unref(out);
+    out = gst_harness_push_and_pull(t.h, buffer_from_bgr(frame, info, i));
+    if (!out)
+      return G_MAXUINT;
+    if (i == 0 && heights) {
+      // humantrack's event (gstlocoevents.h): one double per frame row.
+      GValue list = G_VALUE_INIT;
+      gst_value_array_init(&list, heights->size());
+      for (double v : *heights) {
+        GValue dv = G_VALUE_INIT;
+        g_value_init(&dv, G_TYPE_DOUBLE);
+        g_value_set_double(&dv, v);
+        gst_value_array_append_and_take_value(&list, &dv);
+      }
+      GstStructure *st = gst_structure_new_empty("locomotion-person-heights");
+      gst_structure_take_value(st, "heights", &list);
+      EXPECT_TRUE(gst_harness_push_upstream_event(
+          t.h, gst_event_new_custom(GST_EVENT_CUSTOM_UPSTREAM, st)));
+    }
+  }
+  GstLocoMaskMeta *meta = gst_buffer_get_loco_mask_meta(out);
+  const guint n = meta ? meta->n_blobs : G_MAXUINT;
+  gst_buffer_unref(out);
+  return n;
+}
+
+} // namespace
+
+TEST(BgSub, CleanupFitsTheSizeOfPeopleHumantrackGives)
+{
+  // People 24 px tall on every row: the legs are not opened away, and the figure (96 px) is
+  // kept although below min-blob-area (a fifth of the box of such a person, 29 px, is enough).
+  const std::vector<double> small(120, 24.0);
+  EXPECT_EQ(thin_figure_blobs("bgsub", &small), 1u);
+  // Without the event, or with fit-cleanup off, the opening erases the legs and the body alone
+  // is below min-blob-area.
+  EXPECT_EQ(thin_figure_blobs("bgsub", nullptr), 0u);
+  EXPECT_EQ(thin_figure_blobs("bgsub fit-cleanup=false", &small), 0u);
+  // Heights are of frame rows and pixels: at scale 0.5 the figure twice as large in a frame
+  // twice as large is the same in processed pixels, and so are people 48 px tall.
+  const std::vector<double> small_at_2(240, 48.0);
+  EXPECT_EQ(thin_figure_blobs("bgsub scale=0.5 min-blob-area=200", &small_at_2, 2), 1u);
+  EXPECT_EQ(thin_figure_blobs("bgsub scale=0.5 min-blob-area=200", nullptr, 2), 0u);
+}
+
 TEST(BgSub, PropertiesRoundTrip)
 {
   GstElement *e = gst_element_factory_make("bgsub", nullptr);
   ASSERT_NE(e, nullptr);
   g_object_set(e, "history", 200, "var-threshold", 25.0, "learning-rate", 0.01, "scale", 0.5,
                "detect-shadows", FALSE, "shadow-threshold", 0.7, "morph-size", 5, "min-blob-area",
-               42, "show-mask", TRUE, "method", 1, "in-place-time", 1.5, nullptr);
+               42, "show-mask", TRUE, "method", 1, "in-place-time", 1.5, "fit-cleanup", FALSE,
+               nullptr);
   gint history, morph, area, method;
   gdouble var, rate, scale, tau, in_place;
-  gboolean shadows, show;
+  gboolean shadows, show, fit;
   g_object_get(e, "history", &history, "var-threshold", &var, "learning-rate", &rate, "scale",
                &scale, "detect-shadows", &shadows, "shadow-threshold", &tau, "morph-size", &morph,
                "min-blob-area", &area, "show-mask", &show, "method", &method, "in-place-time",
-               &in_place, nullptr);
+               &in_place, "fit-cleanup", &fit, nullptr);
   EXPECT_EQ(history, 200);
+  EXPECT_FALSE(fit);
   EXPECT_DOUBLE_EQ(in_place, 1.5);
   EXPECT_DOUBLE_EQ(var, 25.0);
   EXPECT_DOUBLE_EQ(rate, 0.01);

@@ -7,12 +7,14 @@
 #include <gst/locomotion/locomotion.h>
 #include <gtest/gtest.h>
 #include <locomotion/camera.hpp>
+#include <locomotion/person_detector.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include <cmath>
 #include <cstdlib>
 #include <functional>
 #include <string>
+#include <vector>
 
 using namespace loco_test;
 
@@ -269,6 +271,35 @@ TEST(HumanTrack, HoldRegionsGoUpstream)
   EXPECT_LE(x, t.x + 1);
   EXPECT_GE(x + w, t.x + t.w - 1);
   EXPECT_TRUE(found);
+}
+
+TEST(HumanTrack, PersonHeightsGoUpstreamOnceForTheCamera)
+{
+  PipelineRun run("humantrack min-height=1.6 camera=" + default_camera());
+  walk(run, 1.0, 10, 5);
+  const locomotion::Camera cam = locomotion::Camera::load(default_camera());
+  int events = 0;
+  std::vector<double> heights;
+  while (GstEvent *e = gst_harness_try_pull_upstream_event(run.h)) {
+    const GstStructure *s = gst_event_get_structure(e);
+    if (GST_EVENT_TYPE(e) == GST_EVENT_CUSTOM_UPSTREAM && s &&
+        gst_structure_has_name(s, "locomotion-person-heights")) {
+      ++events;
+      const GValue *list = gst_structure_get_value(s, "heights");
+      ASSERT_TRUE(list && GST_VALUE_HOLDS_ARRAY(list));
+      heights.clear();
+      for (guint i = 0; i < gst_value_array_get_size(list); ++i)
+        heights.push_back(g_value_get_double(gst_value_array_get_value(list, i)));
+    }
+    gst_event_unref(e);
+  }
+  EXPECT_EQ(events, 1) << "sent when the tracker is built, not per frame";
+  // One value per frame row: the image height of the shortest person accepted (min-height).
+  std::vector<double> expected;
+  locomotion::person_image_heights(cam, 1.6, expected);
+  ASSERT_EQ(heights.size(), size_t(cam.image_size().height));
+  for (size_t y = 0; y < heights.size(); ++y)
+    EXPECT_NEAR(heights[y], expected[y], 1e-9) << "row " << y;
 }
 
 TEST(HumanTrack, WithoutMaskItWarnsOnceAndPassesFramesOn)
