@@ -96,7 +96,8 @@ while True:
 assert len(pairs) == L.Joint.N_JOINTS - 1, len(pairs)
 assert checked > 50, checked
 # Walking people: a fair share of the measured samples (legs, arms) moved half a pixel or more.
-assert flow_fields == 20 and flow_valid > 400 and flow_moved > flow_valid / 2, \
+# (Fields are read until 20 are, a whole buffer at a time: one more when two people arrive.)
+assert 20 <= flow_fields <= 21 and flow_valid > 400 and flow_moved > flow_valid / 2, \
     (flow_fields, flow_valid, flow_moved)
 print(f"joints through the accessors: {checked} person-frames, hips and head where a person's are; "
       f"{len(pairs)} bones; flow: {flow_valid} measured vectors in {flow_fields} fields, "
