@@ -696,9 +696,8 @@ void BackgroundSubtractor::finish(const cv::Mat &frame, cv::Mat &mask, std::vect
   in_place_.update(frame);
   if (in_place_.any())
     cv::max(mask, in_place_.region(), mask);
-  static const std::vector<int> same_everywhere;
-  find_blobs(mask, params_.min_blob_area, fitted ? row_min_area_ : same_everywhere, blobs, labels_,
-             stats_, centroids_);
+  // find_blobs reads row_min_area_ only when it has a value per row of this mask (fitted).
+  find_blobs(mask, params_.min_blob_area, row_min_area_, blobs, labels_, stats_, centroids_);
   if (!keep_shadows || !params_.detect_shadows)
     return;
   // Shadows shown where the cleaned mask is background; in place, no temporary masks per frame.
