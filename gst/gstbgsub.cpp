@@ -74,6 +74,7 @@ enum {
   PROP_SHOW_MASK,
   PROP_IN_PLACE_TIME,
   PROP_FIT_CLEANUP,
+  PROP_UPRIGHT_SHADOW,
 };
 
 typedef enum {
@@ -96,6 +97,7 @@ typedef enum {
 #define DEFAULT_PROP_SHOW_MASK FALSE
 #define DEFAULT_PROP_IN_PLACE_TIME 0.0
 #define DEFAULT_PROP_FIT_CLEANUP TRUE
+#define DEFAULT_PROP_UPRIGHT_SHADOW 0.5
 /* The frame rate in-place-time is counted at when the caps carry none. */
 #define IN_PLACE_DEFAULT_FPS 25.0
 
@@ -123,9 +125,11 @@ struct GstBgSubPrivate {
   bool show_mask = DEFAULT_PROP_SHOW_MASK;
   double in_place_time = DEFAULT_PROP_IN_PLACE_TIME;
   bool fit_cleanup = DEFAULT_PROP_FIT_CLEANUP;
+  double upright_shadow = DEFAULT_PROP_UPRIGHT_SHADOW;
   /* A property that shapes the model changed: rebuild it at the next frame. */
   bool model_dirty = true;
-  /* learning-rate, morph-size or min-blob-area changed: apply without a restart. */
+  /* learning-rate, morph-size, min-blob-area, in-place-time, fit-cleanup or upright-shadow
+   * changed: apply without a restart. */
   bool tuning_dirty = false;
   /* The negotiated frame size, so that a scale too small for it is refused when set, and
    * whether frames are gray (the model sees one channel then, three otherwise). */
@@ -150,7 +154,7 @@ struct GstBgSubPrivate {
   /* The streaming thread's copy of hold (taken under the lock, used outside it). */
   std::vector<cv::Rect> hold_copy;
   /* humantrack's person heights per frame row (see loco_person_heights_event_new), under the
-   * object lock, and whether the model has not had them (or fit-cleanup changed) yet; the
+   * object lock, and whether the model has not had them yet; the
    * streaming thread's copy, and the same per processed row in processed pixels. */
   std::vector<double> person_heights;
   bool heights_dirty = false;
@@ -398,6 +402,29 @@ gst_bg_sub_class_init (GstBgSubClass *klass)
           "person's box (0.05 times the height squared) when that is below min-blob-area; no "
           "effect without humantrack",
           DEFAULT_PROP_FIT_CLEANUP, flags));
+  /**
+   * GstBgSub:upright-shadow:
+   *
+   * A cast shadow lies on the ground, which the camera foreshortens (a shadow 0.5 m deep
+   * 34 m away is 2 px tall where the person casting it is 27 px), while a dark figure in
+   * blurred video, its texture lost, passes the model's shadow test from head to feet and
+   * would be dropped with the shadows. Where humantrack, right after, says how tall the
+   * shortest person it accepts is on each row, a vertical run of the mask (shadow or
+   * foreground, with gaps of up to a tenth of that height) whose length and whose shadow
+   * pixels alone each reach this fraction of that person's height at the run's bottom is
+   * taken for a person: its shadow pixels are foreground, but for the bottom 0.15 of that
+   * height (where the cast shadow's blurred edge reaches below the feet). Applied where that
+   * person is 16 to 36 px tall: larger people keep their texture, which shadow-correlation
+   * reads.
+   */
+  g_object_class_install_property (gobject_class, PROP_UPRIGHT_SHADOW,
+      g_param_spec_double ("upright-shadow", "Upright shadow",
+          "Shadow standing upright is a person: a vertical run of mask whose length and whose "
+          "shadow pixels each reach this fraction of the shortest person's image height at its "
+          "bottom row (as humantrack downstream gives it from its camera; applied where that "
+          "person is 16 to 36 px tall) is foreground; 0 turns it off; no effect without "
+          "humantrack or with detect-shadows=false",
+          0.0, 1.0, DEFAULT_PROP_UPRIGHT_SHADOW, flags));
 
   gst_element_class_set_static_metadata (element_class, "Background subtraction",
       "Filter/Analyzer/Video",
@@ -517,7 +544,11 @@ gst_bg_sub_set_property (GObject *object, guint prop_id, const GValue *value, GP
       break;
     case PROP_FIT_CLEANUP:
       p->fit_cleanup = g_value_get_boolean (value);
-      p->heights_dirty = true;
+      p->tuning_dirty = true;
+      break;
+    case PROP_UPRIGHT_SHADOW:
+      p->upright_shadow = g_value_get_double (value);
+      p->tuning_dirty = true;
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -587,6 +618,9 @@ gst_bg_sub_get_property (GObject *object, guint prop_id, GValue *value, GParamSp
       break;
     case PROP_FIT_CLEANUP:
       g_value_set_boolean (value, p->fit_cleanup);
+      break;
+    case PROP_UPRIGHT_SHADOW:
+      g_value_set_double (value, p->upright_shadow);
       break;
     default:
       G_OBJECT_WARN_INVALID_PROPERTY_ID (object, prop_id, pspec);
@@ -750,6 +784,8 @@ gst_bg_sub_take_settings (GstBgSubPrivate *p, BgSubSettings &s)
   params.shadow_window = p->shadow_window;
   params.shadow_min_texture = p->shadow_texture;
   params.morph_size = p->morph_size;
+  params.fit_cleanup = p->fit_cleanup;
+  params.upright_shadow = p->upright_shadow;
   /* min-blob-area is in full-frame pixels; the model counts processed pixels. */
   params.min_blob_area = (int)std::lround (p->min_blob_area * p->scale * p->scale);
   /* in-place-time in frames: how long a place must stay active and the activity's window;
@@ -764,12 +800,8 @@ gst_bg_sub_take_settings (GstBgSubPrivate *p, BgSubSettings &s)
   s.retune = p->tuning_dirty;
   s.show_mask = p->show_mask;
   s.heights = p->heights_dirty || s.rebuild;
-  if (s.heights) {
-    if (p->fit_cleanup)
-      p->heights_copy.assign (p->person_heights.begin (), p->person_heights.end ());
-    else
-      p->heights_copy.clear ();
-  }
+  if (s.heights)
+    p->heights_copy.assign (p->person_heights.begin (), p->person_heights.end ());
   p->heights_dirty = false;
   p->model_dirty = false;
   p->tuning_dirty = false;
@@ -824,6 +856,7 @@ gst_bg_sub_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame)
       p->model->set_learning_rate (s.params.learning_rate);
       p->model->set_cleanup (s.params.morph_size, s.params.min_blob_area);
       p->model->set_in_place (s.params.in_place);
+      p->model->set_person_fit (s.params.fit_cleanup, s.params.upright_shadow);
     }
     if (s.heights) {
       /* Frame rows to processed rows, heights to processed pixels (nearest row). */

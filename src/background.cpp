@@ -368,6 +368,11 @@ BackgroundSubtractor::BackgroundSubtractor(const BackgroundParams &params) : par
       !(params_.min_fitted_height >= 0))
     throw std::invalid_argument(
         "clean-up statures, small-person area and fitted height must not be negative");
+  check_person_fit(params_.upright_shadow);
+  if (!(params_.upright_trim >= 0 && params_.upright_trim < 1) ||
+      !(params_.upright_max_height >= 0))
+    throw std::invalid_argument("upright-shadow trim must be within [0, 1) and its maximum "
+                                "height must not be negative");
   set_learning_rate(params_.learning_rate);
   set_cleanup(params_.morph_size, params_.min_blob_area);
   set_in_place(params_.in_place);
@@ -404,12 +409,38 @@ void BackgroundSubtractor::set_person_heights(const std::vector<float> &rows)
   fit_cleanup();
 }
 
+void BackgroundSubtractor::check_person_fit(double upright_shadow)
+{
+  if (!(upright_shadow >= 0 && upright_shadow <= 1))
+    throw std::invalid_argument("upright shadow must be within [0, 1] of a person's height "
+                                "(0: off)");
+}
+
+void BackgroundSubtractor::set_person_fit(bool fit_cleanup, double upright_shadow)
+{
+  check_person_fit(upright_shadow);
+  params_.fit_cleanup = fit_cleanup;
+  params_.upright_shadow = upright_shadow;
+  this->fit_cleanup();
+}
+
 void BackgroundSubtractor::fit_cleanup()
 {
   row_cleaned_.clear();
   row_min_area_.clear();
   some_rows_kept_ = false;
-  if (person_heights_.empty())
+  // Rows a run must be scanned over for restore_upright_shadows: to the last row whose person
+  // it applies to and past it by the widest gap, so that a run going on below ends below and is
+  // left alone there, as a scan of the whole frame would (0: none applies).
+  upright_end_ = 0;
+  for (size_t y = person_heights_.size(); y-- > 0;) {
+    const double h = person_heights_[y];
+    if (h >= params_.min_fitted_height && h < params_.upright_max_height) {
+      upright_end_ = static_cast<int>(std::min(person_heights_.size(), y + 2 + size_t(0.1 * h)));
+      break;
+    }
+  }
+  if (person_heights_.empty() || !params_.fit_cleanup)
     return;
   const size_t n = person_heights_.size();
   row_cleaned_.assign(n, 1);
@@ -676,9 +707,55 @@ void BackgroundSubtractor::restore_textured_shadows(const cv::Mat &frame)
     }
 }
 
+void BackgroundSubtractor::restore_upright_shadows()
+{
+  // Row by row with a run open per column, so that the mask is read in memory order; only the
+  // few upright runs are then walked down their columns.
+  column_runs_.assign(static_cast<size_t>(raw_.cols), ColumnRun{});
+  upright_runs_.clear();
+  const double k = params_.upright_shadow;
+  auto close = [&](int x, const ColumnRun &run) {
+    const double h = person_heights_[static_cast<size_t>(run.last)];
+    if (!(h >= params_.min_fitted_height) || !(h < params_.upright_max_height))
+      return; // no ground seen there, people too small to tell from noise, or large people
+    if (run.last - run.top + 1 >= k * h && run.shadows >= k * h)
+      upright_runs_.emplace_back(
+          x, run.top, run.last - static_cast<int>(std::lround(params_.upright_trim * h)));
+  };
+  for (int y = 0; y < upright_end_; ++y) {
+    const uchar *m = raw_.ptr<uchar>(y);
+    const int max_gap =
+        std::max(1, static_cast<int>(0.1 * person_heights_[static_cast<size_t>(y)]));
+    for (int x = 0; x < raw_.cols; ++x) {
+      if (m[x] == kMaskBackground)
+        continue;
+      ColumnRun &run = column_runs_[static_cast<size_t>(x)];
+      if (run.last < 0 || y - run.last > max_gap + 1) {
+        if (run.last >= 0)
+          close(x, run);
+        run = ColumnRun{y, y, 0};
+      }
+      run.last = y;
+      run.shadows += m[x] == kMaskShadow;
+    }
+  }
+  for (int x = 0; x < raw_.cols; ++x)
+    if (column_runs_[static_cast<size_t>(x)].last >= 0)
+      close(x, column_runs_[static_cast<size_t>(x)]);
+  for (const cv::Vec3i &r : upright_runs_)
+    for (int y = r[1]; y <= r[2]; ++y) {
+      uchar &v = raw_.at<uchar>(y, r[0]);
+      if (v == kMaskShadow)
+        v = kMaskForeground;
+    }
+}
+
 void BackgroundSubtractor::finish(const cv::Mat &frame, cv::Mat &mask, std::vector<Blob> &blobs,
                                   bool keep_shadows)
 {
+  if (params_.detect_shadows && params_.upright_shadow > 0 && upright_end_ > 0 &&
+      person_heights_.size() == static_cast<size_t>(raw_.rows))
+    restore_upright_shadows();
   // Shadows (127) are not foreground: threshold them away before the clean-up so that they do
   // not join people to their shadows.
   cv::threshold(raw_, mask, kMaskShadow, kMaskForeground, cv::THRESH_BINARY);

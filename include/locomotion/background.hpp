@@ -60,6 +60,23 @@ struct BackgroundParams {
   double cleanup_statures = 12.0;
   double small_person_area = 0.05;
   double min_fitted_height = 16.0;
+  // false: the clean-up is the same everywhere, heights or not (upright_shadow still reads them).
+  bool fit_cleanup = true;
+  // Where person heights are known, shadow that stands upright is a person: a cast shadow lies
+  // on the ground, which the camera foreshortens (a shadow 0.5 m deep 34 m away is 2 px tall
+  // where a person is 27 px), while a dark figure in blurred video, its texture lost to the
+  // blur, passes the model's shadow test from head to feet. A vertical run of the mask (shadow
+  // or foreground, with gaps of up to a tenth of the smallest person's height at its rows) is
+  // a person when it and its shadow pixels alone each span upright_shadow times that person's
+  // height at its bottom row: its shadow pixels turn foreground, but for its bottom
+  // upright_trim of that height, where the cast shadow's blurred edge reaches below the feet
+  // (the feet give the ground position). Applied where that person is shorter than
+  // upright_max_height px (larger people keep their texture, and the texture test above
+  // restores them; on vtest.avi, whose people are 50 px tall and more, the rule applied
+  // everywhere cost identities) and at least min_fitted_height. 0 turns it off.
+  double upright_shadow = 0.5;
+  double upright_trim = 0.15;
+  double upright_max_height = 36.0;
   // People who move in place from the first frame on (a treadmill), whom the model learns into
   // the background: found by their motion and added to the mask (InPlaceMotion).
   InPlaceParams in_place;
@@ -158,9 +175,12 @@ public:
   // The image height (processing pixels) of the smallest person that matters, standing with the
   // feet on each row of the frame (one value per row; 0 where the row does not see the ground),
   // as a tracker with a calibrated camera knows it: the clean-up then fits the people's size
-  // (see cleanup_statures, small_person_area). Empty, or of another length than the frame's
-  // rows: unknown, the clean-up is the same everywhere. Takes effect at the next frame.
+  // (see cleanup_statures, small_person_area), and so does the shadow test (upright_shadow).
+  // Empty, or of another length than the frame's rows: unknown, the clean-up is the same
+  // everywhere. Takes effect at the next frame.
   void set_person_heights(const std::vector<float> &rows);
+  // BackgroundParams::fit_cleanup and upright_shadow, without a restart of the model.
+  void set_person_fit(bool fit_cleanup, double upright_shadow);
   const std::vector<float> &person_heights() const { return person_heights_; }
 
   const BackgroundParams &params() const { return params_; }
@@ -177,6 +197,9 @@ private:
   void refresh_background();
   // Turns raw_'s shadow pixels that hide the background's texture into foreground.
   void restore_textured_shadows(const cv::Mat &frame);
+  // Turns raw_'s shadow pixels that stand upright into foreground (see upright_shadow).
+  void restore_upright_shadows();
+  static void check_person_fit(double upright_shadow);
   bool tests_shadow_texture() const
   {
     return params_.detect_shadows && params_.shadow_min_correlation > 0;
@@ -209,6 +232,14 @@ private:
   std::vector<unsigned char> row_cleaned_;
   std::vector<int> row_min_area_;
   bool some_rows_kept_ = false; // a row is not cleaned
+  // restore_upright_shadows' scratch: per column, the open run of mask (first and last row,
+  // shadow pixels), and the runs found upright.
+  struct ColumnRun {
+    int top = -1, last = -1, shadows = 0;
+  };
+  std::vector<ColumnRun> column_runs_;
+  std::vector<cv::Vec3i> upright_runs_; // column, first row, last row
+  int upright_end_ = 0;                 // rows scanned (see fit_cleanup)
   cv::Mat uncleaned_;
   // Restores into the cleaned mask the regions of uncleaned_ whose bottom row is not cleaned.
   void keep_small_regions(cv::Mat &mask);

@@ -631,3 +631,73 @@ TEST(Mog2Model, HeldApplyEqualsTwoOpenCvPasses)
     }
   }
 }
+
+namespace
+{
+
+// A far person in dark clothes on a flat ground, as blur leaves them: 5 px wide, 24 px tall
+// (rows 50-73), the ground's colour at 0.7 of its brightness, so that MOG2 takes every pixel
+// of them for shadow and the flat ground leaves the texture test nothing to go by; and a cast
+// shadow as dark, lying on the ground (30 x 3 px) away from them. Returns the last frame's
+// blobs.
+std::vector<Blob> dark_figure_blobs(const BackgroundParams &params,
+                                    const std::vector<float> &heights, cv::Mat *mask_out = nullptr)
+{
+  const cv::Size size(160, 120);
+  const cv::Mat ground(size, CV_8UC3, cv::Scalar(140, 150, 160));
+  const cv::Scalar dark(98, 105, 112);
+  BackgroundSubtractor sub(params);
+  sub.set_person_heights(heights);
+  std::mt19937 rng(5);
+  cv::Mat mask;
+  std::vector<Blob> blobs;
+  for (int i = 0; i < 40; ++i) {
+    cv::Mat frame = ground.clone();
+    if (i >= 30) {
+      frame(cv::Rect(40 + 2 * (i - 30), 50, 5, 24)).setTo(dark);
+      frame(cv::Rect(100 - 2 * (i - 30), 90, 30, 3)).setTo(dark);
+    }
+    add_noise(frame, rng);
+    sub.apply(frame, mask, blobs);
+  }
+  if (mask_out)
+    *mask_out = mask.clone();
+  return blobs;
+}
+
+} // namespace
+
+TEST(BackgroundSubtractor, ShadowStandingUprightIsAPerson)
+{
+  const std::vector<float> small(120, 24.0f); // people 24 px tall everywhere
+  BackgroundParams p;
+  cv::Mat mask;
+  // The figure, but for its bottom 0.15 × 24 px (4 rows: a cast shadow's blurred edge reaches
+  // below the feet); the cast shadow lying on the ground, 3 px tall, stays shadow.
+  std::vector<Blob> found = dark_figure_blobs(p, small, &mask);
+  ASSERT_EQ(found.size(), 1u);
+  EXPECT_EQ(found[0].box, cv::Rect(58, 50, 5, 20));
+  EXPECT_EQ(cv::countNonZero(mask(cv::Rect(0, 85, 160, 10))), 0);
+  // Off, without heights, or where people are large (their texture is tested instead): the
+  // figure is shadow, and nothing is found.
+  BackgroundParams off = p;
+  off.upright_shadow = 0;
+  EXPECT_TRUE(dark_figure_blobs(off, small).empty());
+  EXPECT_TRUE(dark_figure_blobs(p, {}).empty());
+  EXPECT_TRUE(dark_figure_blobs(p, std::vector<float>(120, 40.0f)).empty());
+  // A run must span upright_shadow of the height: 24 px is 0.6 of people 40 px tall, whose
+  // rows the rule covers once upright_max_height does.
+  BackgroundParams tall = p;
+  tall.upright_max_height = 50;
+  EXPECT_EQ(dark_figure_blobs(tall, std::vector<float>(120, 40.0f)).size(), 1u);
+  tall.upright_shadow = 0.7;
+  EXPECT_TRUE(dark_figure_blobs(tall, std::vector<float>(120, 40.0f)).empty());
+  // Set without a restart, and checked.
+  BackgroundSubtractor sub;
+  sub.set_person_fit(true, 0.3);
+  EXPECT_EQ(sub.params().upright_shadow, 0.3);
+  EXPECT_THROW(sub.set_person_fit(true, 1.5), std::invalid_argument);
+  BackgroundParams bad;
+  bad.upright_trim = 1;
+  EXPECT_THROW(BackgroundSubtractor{bad}, std::invalid_argument);
+}

@@ -256,27 +256,35 @@ TEST(BgSub, MinBlobAreaDropsSmallRegions)
 namespace
 {
 
+// Frame i of a figure scene (the figure appears at frame 30), k times 160 x 120 in size.
+using DrawFigure = std::function<void(cv::Mat &frame, int i, int k)>;
+
 // A far person (a body 4 px wide over legs 2 px wide, 24 px tall in all; k times that) walking
-// over the moving-square background (160 x 120, k times that), after `heights` (frame pixels
-// per frame row, as humantrack sends them) reached bgsub as humantrack's upstream event; the
-// last mask's blob count.
-guint thin_figure_blobs(const std::string &launch, const std::vector<double> *heights, int k = 1)
+// over the moving-square background.
+void draw_thin_figure(cv::Mat &frame, int i, int k)
+{
+  if (i < 30)
+    return;
+  const int x = 40 + 2 * (i - 30);
+  frame(cv::Rect(x * k, 50 * k, 4 * k, 12 * k)).setTo(cv::Scalar(240, 240, 250));
+  frame(cv::Rect((x - 1) * k, 62 * k, 2 * k, 12 * k)).setTo(cv::Scalar(240, 240, 250));
+  frame(cv::Rect((x + 3) * k, 62 * k, 2 * k, 12 * k)).setTo(cv::Scalar(240, 240, 250));
+}
+
+// The scene's figure after `heights` (frame pixels per frame row, as humantrack sends them)
+// reached bgsub as humantrack's upstream event; the last mask's blob count.
+guint figure_blobs(const std::string &launch, const std::vector<double> *heights, int k,
+                   const cv::Mat &bg, const DrawFigure &draw)
 {
   Harness t(launch);
-  const cv::Size size(160 * k, 120 * k);
+  const cv::Size size = bg.size();
   gst_harness_set_src_caps_str(t.h, caps_string("BGR", size.width, size.height).c_str());
   GstVideoInfo info;
   gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, size.width, size.height);
-  const cv::Mat bg = make_background(size);
   GstBuffer *out = nullptr;
   for (int i = 0; i < 40; ++i) {
     cv::Mat frame = bg.clone();
-    if (i >= 30) {
-      const int x = 40 + 2 * (i - 30);
-      frame(cv::Rect(x * k, 50 * k, 4 * k, 12 * k)).setTo(cv::Scalar(240, 240, 250));
-      frame(cv::Rect((x - 1) * k, 62 * k, 2 * k, 12 * k)).setTo(cv::Scalar(240, 240, 250));
-      frame(cv::Rect((x + 3) * k, 62 * k, 2 * k, 12 * k)).setTo(cv::Scalar(240, 240, 250));
-    }
+    draw(frame, i, k);
     if (out)
       gst_buffer_unref(out);
     out = gst_harness_push_and_pull(t.h, buffer_from_bgr(frame, info, i));
@@ -304,6 +312,12 @@ guint thin_figure_blobs(const std::string &launch, const std::vector<double> *he
   return n;
 }
 
+guint thin_figure_blobs(const std::string &launch, const std::vector<double> *heights, int k = 1)
+{
+  return figure_blobs(launch, heights, k, make_background(cv::Size(160 * k, 120 * k)),
+                      draw_thin_figure);
+}
+
 } // namespace
 
 TEST(BgSub, CleanupFitsTheSizeOfPeopleHumantrackGives)
@@ -323,6 +337,24 @@ TEST(BgSub, CleanupFitsTheSizeOfPeopleHumantrackGives)
   EXPECT_EQ(thin_figure_blobs("bgsub scale=0.5 min-blob-area=200", nullptr, 2), 0u);
 }
 
+TEST(BgSub, UprightShadowIsAPersonWhereHumantrackGivesHeights)
+{
+  // A far person in dark clothes on a flat ground (5 x 24 px at 0.7 of its brightness): MOG2
+  // takes all of them for shadow, and the flat ground leaves the texture test nothing to go by.
+  const cv::Mat ground(120, 160, CV_8UC3, cv::Scalar(140, 150, 160));
+  auto dark_figure = [](cv::Mat &frame, int i, int) {
+    if (i >= 30)
+      frame(cv::Rect(40 + 2 * (i - 30), 50, 5, 24)).setTo(cv::Scalar(98, 105, 112));
+  };
+  const std::vector<double> small(120, 24.0);
+  EXPECT_EQ(figure_blobs("bgsub", &small, 1, ground, dark_figure), 1u);
+  // It is not fit-cleanup's: on with that off too.
+  EXPECT_EQ(
+      figure_blobs("bgsub fit-cleanup=false min-blob-area=50", &small, 1, ground, dark_figure), 1u);
+  EXPECT_EQ(figure_blobs("bgsub upright-shadow=0", &small, 1, ground, dark_figure), 0u);
+  EXPECT_EQ(figure_blobs("bgsub", nullptr, 1, ground, dark_figure), 0u);
+}
+
 TEST(BgSub, PropertiesRoundTrip)
 {
   GstElement *e = gst_element_factory_make("bgsub", nullptr);
@@ -330,15 +362,16 @@ TEST(BgSub, PropertiesRoundTrip)
   g_object_set(e, "history", 200, "var-threshold", 25.0, "learning-rate", 0.01, "scale", 0.5,
                "detect-shadows", FALSE, "shadow-threshold", 0.7, "morph-size", 5, "min-blob-area",
                42, "show-mask", TRUE, "method", 1, "in-place-time", 1.5, "fit-cleanup", FALSE,
-               nullptr);
+               "upright-shadow", 0.3, nullptr);
   gint history, morph, area, method;
-  gdouble var, rate, scale, tau, in_place;
+  gdouble var, rate, scale, tau, in_place, upright;
   gboolean shadows, show, fit;
   g_object_get(e, "history", &history, "var-threshold", &var, "learning-rate", &rate, "scale",
                &scale, "detect-shadows", &shadows, "shadow-threshold", &tau, "morph-size", &morph,
                "min-blob-area", &area, "show-mask", &show, "method", &method, "in-place-time",
-               &in_place, "fit-cleanup", &fit, nullptr);
+               &in_place, "fit-cleanup", &fit, "upright-shadow", &upright, nullptr);
   EXPECT_EQ(history, 200);
+  EXPECT_DOUBLE_EQ(upright, 0.3);
   EXPECT_FALSE(fit);
   EXPECT_DOUBLE_EQ(in_place, 1.5);
   EXPECT_DOUBLE_EQ(var, 25.0);
