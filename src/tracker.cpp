@@ -33,6 +33,8 @@ PersonTracker::PersonTracker(const Camera &camera, const TrackerParams &p)
         "appearance_cost must not be negative");
   check(p.appearance_rate > 0 && p.appearance_rate <= 1, "appearance_rate must be within (0, 1]");
   check(p.confirm_frames >= 1, "confirm-frames must be at least 1");
+  check(p.short_detection_m >= 0 && p.short_detection_px >= 0,
+        "short_detection_m and short_detection_px must not be negative");
   check(p.tentative_drop_frames >= 1, "tentative_drop_frames must be at least 1");
   check(std::isfinite(p.drop_seconds) && p.drop_seconds > 0,
         "drop-time must be a positive number of seconds");
@@ -219,8 +221,11 @@ Eigen::Vector2d PersonTracker::measured_ground(const Track &k, const PersonHypot
 {
   // Feet lost in the mask (shadow suppression, a leg cut off): stand the known height under the
   // head instead of trusting the blob's bottom.
-  const bool short_one =
-      k.hits >= params_.height_known_hits && d.height_m < k.height_m - params_.short_detection_m;
+  // A few pixels of a small person's box come and go with the mask (blur, the clean-up): that
+  // is not a lost foot (see short_detection_px).
+  const double m_per_px = d.box.height > 0 ? d.height_m / d.box.height : 0.0;
+  const double shorter = std::max(params_.short_detection_m, params_.short_detection_px * m_per_px);
+  const bool short_one = k.hits >= params_.height_known_hits && d.height_m < k.height_m - shorter;
   if (feet_lost)
     *feet_lost = short_one;
   if (short_one)

@@ -62,9 +62,15 @@ struct TrackerParams {
   double reacquire_speed_mps = 4.0;
   double reacquire_height_m = 0.2;
   // Once a track's height is known (after this many hits), a detection shorter than it by more
-  // than short_detection_m has lost its feet: its ground position is taken under the head.
+  // than short_detection_m, or than short_detection_px frame pixels at the person where that is
+  // more, has lost its feet: its ground position is taken under the head. A blurred mask takes
+  // a pixel or two off a small person's head and feet or adds them (3 px, as the detector's
+  // height gate allows, is 0.2 m of a person 26 px tall: on the tuning scene of a dark walker
+  // that tall, small_far_dark_tune, a track height 2 px too tall and boxes 2-3 px shorter while
+  // they ran put them under the head, 1.2 m off; MOTA there -0.222 without, 0.622 with).
   int height_known_hits = 5;
   double short_detection_m = 0.08;
+  double short_detection_px = 3.0;
   // `confirm-frames`: a tentative track is confirmed once matched in this many frames (its
   // first included); it is dropped as soon as it misses tentative_drop_frames frames in a row.
   int confirm_frames = 5;

@@ -503,3 +503,40 @@ TEST(PersonTracker, RejectsBadInput)
   tracker.reset();
   EXPECT_NO_THROW(tracker.update(mask, 1, {}, 0.0)); // after a reset time may start again
 }
+
+TEST(PersonTracker, ASmallPersonAFewPixelsShorterKeepsTheirFeet)
+{
+  // A person 30 px tall (35 m away) whose box comes out 2 px shorter after a while (0.13 m: a
+  // blurred mask, a runner's bent knees), feet on the ground all along. That is not a lost
+  // foot at this size: the ground position stays the feet's. Counted in metres alone (0 px),
+  // the shorter box would be taken for lost feet and the person put under the head, metres
+  // closer.
+  const Camera cam = tracker_scene::test_camera();
+  auto ground_error = [&](double short_px) {
+    TrackerParams p;
+    p.short_detection_px = short_px;
+    PersonTracker tracker(cam, p);
+    Scene scene(cam, 1.0);
+    auto at = [](double t) { return Eigen::Vector2d(-3 + 1.3 * t, 35); };
+    double worst = 0;
+    run(
+        tracker, scene, 100,
+        [&](Scene &s, double t) { s.person(at(t).x(), at(t).y(), t < 60 / kFps ? 1.75 : 1.62); },
+        [&](int i, double t) {
+          if (i < 70)
+            return;
+          ASSERT_EQ(tracker.tracks().size(), 1u) << "frame " << i;
+          worst = std::max(worst, (tracker.tracks()[0].ground - at(t)).norm());
+        });
+    return worst;
+  };
+  const double kept = ground_error(3.0), under_head = ground_error(0.0);
+  std::printf("person 30 px tall, box 2 px shorter: worst ground error %.2f m (3 px), %.2f m "
+              "(0 px)\n",
+              kept, under_head);
+  EXPECT_LT(kept, 0.5);
+  EXPECT_GT(under_head, 1.0);
+  TrackerParams bad;
+  bad.short_detection_px = -1;
+  EXPECT_THROW(PersonTracker(cam, bad), std::invalid_argument);
+}
