@@ -23,6 +23,13 @@
  * are, and bgsub does not learn those regions into the background: a person who stops stays
  * foreground for as long as they stand, instead of fading into the background within seconds.
  *
+ * In a live pipeline that falls behind, bgsub answers QoS (#GstBaseTransform:qos, on by
+ * default): a frame that would reach the sink late is dropped before the chain works on it,
+ * with a QoS message, and the next frame is marked a discontinuity. `motionflow` measures no
+ * flow across the gap, and `locomotiondecode` decodes through the missing frames, so that the
+ * frames that come keep their numbers and the phase moves on. qos=false analyses every frame
+ * however late.
+ *
  * ## Example launch line
  * |[
  * gst-launch-1.0 filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! \
@@ -450,6 +457,9 @@ static void
 gst_bg_sub_init (GstBgSub *self)
 {
   self->priv = new GstBgSubPrivate ();
+  /* The first element of the chain answers QoS: a frame already late for the sink is dropped
+   * here, before any element spends time on it (see the section above). */
+  gst_base_transform_set_qos_enabled (GST_BASE_TRANSFORM (self), TRUE);
 }
 
 static void

@@ -21,6 +21,13 @@
  * gives the filtered estimate with no delay. At EOS the held frames leave with their decisions; a
  * flushing seek drops them and restarts every track.
  *
+ * Frames are numbered by their timestamps at the caps' frame rate: where some never came (a
+ * live source that fell behind, or a decoder, videoconvert or bgsub upstream that answered QoS
+ * by dropping late frames), those that come keep their numbers in the video, and the decoder
+ * goes through the missing ones, each track carrying on at its velocity, so that its mode
+ * holds and its phase moves on through the gap. Nothing is output for a missing frame. After a
+ * gap of more than a minute the decoder starts afresh.
+ *
  * The camera and the true frame rate come from `humantrack` (a sticky event), so usually nothing
  * needs setting; `camera` and `framerate` override them when the tracks come from elsewhere.
  *
@@ -52,6 +59,7 @@
 #include "gstlocomotiondecode.h"
 #include "gstlococonvert.h"
 #include "gstlocoevents.h"
+#include "gstlocogap.h"
 
 #include <gst/locomotion/locomotion.h>
 #include <glib/gstdio.h>
@@ -186,7 +194,12 @@ struct GstLocomotionDecodePrivate {
    * a flushing seek), so that frame numbers stay those of the video. */
   GstSegment segment;
   bool renumber = false;
-  std::vector<gint64> pts_of_frame; /* for the offline output: -1 where none */
+  std::vector<gint64> pts_of_frame; /* for the offline output: -1 where none, -2 missing */
+  /* Frames missing from the stream (see gst_locomotion_decode_fill_gap): decoded so that the
+   * phase moves on through them, never released. The last real frame's timestamp and tracks. */
+  std::deque<gint64> missing_frames;
+  GstClockTime last_pts = GST_CLOCK_TIME_NONE;
+  std::vector<locomotion::TrackObservation> last_observations;
   gint64 first_frame = 0;
   std::map<int, locomotion::Mode> last_mode;
   bool warned_no_tracks = false, warned_no_flow = false, warned_camera = false;
@@ -859,6 +872,9 @@ gst_locomotion_decode_stop (GstLocomotionDecode *self)
   gst_segment_init (&p->segment, GST_FORMAT_TIME);
   p->first_frame = 0;
   p->pts_of_frame.clear ();
+  p->missing_frames.clear ();
+  p->last_pts = GST_CLOCK_TIME_NONE;
+  p->last_observations.clear ();
   p->last_mode.clear ();
   p->warned_no_tracks = p->warned_no_flow = p->warned_camera = p->warned_bad_track = false;
   p->warned_no_mask = false;
@@ -1115,11 +1131,24 @@ gst_locomotion_decode_post_mode (GstLocomotionDecode *self, const locomotion::De
   gst_element_post_message (GST_ELEMENT (self), gst_message_new_element (GST_OBJECT (self), s));
 }
 
+/* Whether a decided frame is one that was missing from the stream (it has no buffer); forgets
+ * it then. */
+static bool
+gst_locomotion_decode_take_missing (GstLocomotionDecodePrivate *p, gint64 frame)
+{
+  if (p->missing_frames.empty () || p->missing_frames.front () != frame)
+    return false;
+  p->missing_frames.pop_front ();
+  return true;
+}
+
 /* Pushes the held events before the decided frame, then the frame with its state meta. */
 static GstFlowReturn
 gst_locomotion_decode_release (GstLocomotionDecode *self, const locomotion::DecodedFrame &d)
 {
   GstLocomotionDecodePrivate *p = self->priv;
+  if (gst_locomotion_decode_take_missing (p, d.frame))
+    return GST_FLOW_OK;
   while (!p->held.empty () && GST_IS_EVENT (p->held.front ())) {
     GstEvent *event = GST_EVENT (p->held.front ());
     p->held.pop_front ();
@@ -1188,6 +1217,8 @@ gst_locomotion_decode_release_all (
       continue;
     }
     /* Downstream refused (flushing, error): the rest are dropped, in step with the decoder. */
+    if (gst_locomotion_decode_take_missing (p, d.frame))
+      continue;
     while (!p->held.empty () && GST_IS_EVENT (p->held.front ())) {
       gst_mini_object_unref (p->held.front ());
       p->held.pop_front ();
@@ -1226,6 +1257,8 @@ gst_locomotion_decode_write_sequence (GstLocomotionDecode *self)
     for (const locomotion::DecodedFrame &d : frames) {
       const size_t k = (size_t)(d.frame - p->first_frame);
       const gint64 pts = k < p->pts_of_frame.size () ? p->pts_of_frame[k] : -1;
+      if (pts == -2)
+        continue; /* missing from the stream: decoded, not a frame of the video */
       p->offline << locomotion::decoded_json_line (
                         d, pts >= 0 ? std::optional<std::int64_t> (pts) : std::nullopt)
                  << '\n';
@@ -1290,6 +1323,57 @@ gst_locomotion_decode_drain (GstLocomotionDecode *self)
   return ret;
 }
 
+/* How long tracks coast through frames missing from the stream, and the gap after which the
+ * decoder starts afresh rather than decode frames that never came (the tracker has dropped
+ * everyone by then: humantrack drop-time is 3 s). */
+#define MISSING_COAST_SECONDS 3.0
+#define MISSING_RESTART_SECONDS 60.0
+
+static void gst_locomotion_decode_restart (GstLocomotionDecode *self);
+
+/* Frames missing before this buffer (a live source fell behind, or an element upstream answered
+ * QoS by dropping them) are decoded as frames in which each track of the last frame went on at
+ * its velocity, without flow: the speed keeps its mode (as evidence-free frames, a gap of a few
+ * frames let walkers' paths go through standing, which a max-product path pays less for than
+ * for phase steps it cannot see), the phase moves on at its pace, and the held frames keep
+ * their time. They have no buffer, so they are never released, nor written to the JSON
+ * Lines. */
+static GstFlowReturn
+gst_locomotion_decode_fill_gap (GstLocomotionDecode *self, gint64 missing)
+{
+  GstLocomotionDecodePrivate *p = self->priv;
+  const double rate = (double)GST_VIDEO_INFO_FPS_N (&p->info) / GST_VIDEO_INFO_FPS_D (&p->info);
+  GST_DEBUG_OBJECT (self, "%" G_GINT64_FORMAT " frames missing before frame %" G_GINT64_FORMAT,
+      missing, p->frame + missing);
+  if (missing > MISSING_RESTART_SECONDS * rate) {
+    gst_locomotion_decode_restart (self);
+    p->frame += missing;
+    p->last_observations.clear ();
+    return gst_locomotion_decode_setup (self) ? GST_FLOW_OK : GST_FLOW_ERROR;
+  }
+  std::vector<locomotion::TrackObservation> &coasting = p->observations;
+  GstFlowReturn ret = GST_FLOW_OK;
+  for (gint64 j = 1; j <= missing && ret == GST_FLOW_OK; j++) {
+    coasting.clear ();
+    const double dt = j / p->fps;
+    if (j <= MISSING_COAST_SECONDS * rate)
+      for (locomotion::TrackObservation o : p->last_observations) {
+        o.ground += o.velocity * dt;
+        o.foot_px = cv::Point2d (NAN, NAN);
+        o.flow = nullptr;
+        o.mask = nullptr;
+        coasting.push_back (o);
+      }
+    p->decoder->push (p->frame, coasting, p->decided);
+    p->missing_frames.push_back (p->frame);
+    if (p->decoder->params ().keep_sequence)
+      p->pts_of_frame.push_back (-2);
+    p->frame++;
+    ret = gst_locomotion_decode_release_all (self, p->decided);
+  }
+  return ret;
+}
+
 static GstFlowReturn
 gst_locomotion_decode_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
 {
@@ -1319,8 +1403,18 @@ gst_locomotion_decode_chain (GstPad *pad, GstObject *parent, GstBuffer *buf)
   }
   std::vector<locomotion::DecodedFrame> &decided = p->decided;
   try {
+    const gint64 missing = loco_frames_missing (p->last_pts, GST_BUFFER_PTS (buf), &p->info);
+    if (missing > 0) {
+      const GstFlowReturn gap = gst_locomotion_decode_fill_gap (self, missing);
+      if (gap != GST_FLOW_OK) {
+        gst_buffer_unref (buf);
+        return gap;
+      }
+    }
     gst_locomotion_decode_observe (self, buf);
     p->decoder->push (p->frame, p->observations, decided);
+    p->last_pts = GST_BUFFER_PTS (buf);
+    p->last_observations.assign (p->observations.begin (), p->observations.end ());
   } catch (const std::exception &e) {
     gst_buffer_unref (buf);
     GST_ELEMENT_ERROR (self, LIBRARY, FAILED, ("Decoding failed: %s", e.what ()),
@@ -1413,6 +1507,9 @@ gst_locomotion_decode_sink_event (GstPad *pad, GstObject *parent, GstEvent *even
         p->decoder->reset ();
       p->first_frame = p->frame;
       p->pts_of_frame.clear ();
+      p->missing_frames.clear ();
+      p->last_pts = GST_CLOCK_TIME_NONE;
+      p->last_observations.clear ();
       p->last_mode.clear ();
       p->renumber = true;
       gst_segment_init (&p->segment, GST_FORMAT_TIME);

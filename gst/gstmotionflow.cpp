@@ -23,6 +23,10 @@
  * Needs the #GstLocoTrackMeta of `humantrack` upstream (and uses the #GstLocoMaskMeta of
  * `bgsub` to keep to the foreground); without tracks it warns once and passes frames on.
  *
+ * Flow is measured between consecutive frames only: after a gap in the timestamps (frames a
+ * live source or an element upstream answering QoS dropped) or a discontinuity, the frame
+ * carries no flow, since motion over two frame periods is not what a template of one shows.
+ *
  * ## Example launch line
  * |[
  * gst-launch-1.0 filesrc location=/usr/share/doc/opencv-doc/examples/data/vtest.avi ! \
@@ -39,6 +43,7 @@
 #include "gstmotionflow.h"
 #include "gstlococonvert.h"
 #include "gstlocoframe.h"
+#include "gstlocogap.h"
 #include "gstlocopool.h"
 
 #include <gst/locomotion/locomotion.h>
@@ -106,6 +111,7 @@ struct GstMotionFlowPrivate {
   LocoFrameConverter converter;
   cv::Mat prev;
   bool have_prev = false;
+  GstClockTime prev_pts = GST_CLOCK_TIME_NONE;
   bool warned_no_tracks = false;
   bool warned_no_mask = false;
   bool warned_fallback = false;
@@ -531,6 +537,14 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
     const cv::Mat &gray = p->converter.to_gray (frame, size);
     if (p->prev.size () != size)
       p->have_prev = false;
+    /* Frames missing since the previous one: no flow across the gap. */
+    if (p->have_prev &&
+        (GST_BUFFER_IS_DISCONT (buffer) ||
+            loco_frames_missing (p->prev_pts, GST_BUFFER_PTS (buffer), &frame->info) > 0)) {
+      GST_DEBUG_OBJECT (self, "frames missing before %" GST_TIME_FORMAT ": no flow",
+          GST_TIME_ARGS (GST_BUFFER_PTS (buffer)));
+      p->have_prev = false;
+    }
 
     p->fields.resize (tracks->n_tracks);
     p->meta_fields.clear ();
@@ -586,6 +600,7 @@ gst_motion_flow_transform_frame_ip (GstVideoFilter *filter, GstVideoFrame *frame
     }
     gray.copyTo (p->prev);
     p->have_prev = true;
+    p->prev_pts = GST_BUFFER_PTS (buffer);
 
     const gsize total = loco_flow_fields_data_size (p->fields);
     if (total > 0) {

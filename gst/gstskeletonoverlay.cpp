@@ -297,6 +297,9 @@ static void
 gst_skeleton_overlay_init (GstSkeletonOverlay *self)
 {
   self->priv = new GstSkeletonOverlayPrivate ();
+  /* As videoconvert does: a frame already late for the sink is not drawn (#GstBaseTransform:qos,
+   * on by default). */
+  gst_base_transform_set_qos_enabled (GST_BASE_TRANSFORM (self), TRUE);
 }
 
 static void

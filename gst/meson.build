@@ -6,6 +6,7 @@ plugin_sources = files(
   'gstlococonvert.cpp',
   'gstlocoevents.cpp',
   'gstlocoframe.cpp',
+  'gstlocogap.cpp',
   'gstlocomotiondecode.cpp',
   'gstlocopool.cpp',
   'gstmotionflow.cpp',

@@ -421,3 +421,46 @@ TEST(BgSub, UnsupportedFormatIsRefusedAtNegotiation)
   GstBuffer *buf = gst_buffer_new_allocate(nullptr, 64 * 48 * 2, nullptr);
   EXPECT_EQ(gst_harness_push(t.h, buf), GST_FLOW_NOT_NEGOTIATED);
 }
+
+// bgsub answers QoS (the base class's qos property, on by default): once the sink says frames
+// reach it late (a QoS event up to bgsub), a frame already late is dropped before any work, with
+// a QoS message, and the next one passes marked a discontinuity; qos=false passes every frame.
+TEST(BgSub, AnswersQosByDroppingLateFrames)
+{
+  for (const bool qos : {true, false}) {
+    SCOPED_TRACE(qos ? "qos=true (default)" : "qos=false");
+    Harness t(qos ? "bgsub" : "bgsub qos=false");
+    GstBus *bus = gst_bus_new();
+    gst_element_set_bus(t.h->element, bus);
+    gst_harness_set_src_caps_str(t.h, caps_string("BGR", 160, 120).c_str());
+    GstVideoInfo info;
+    gst_video_info_set_format(&info, GST_VIDEO_FORMAT_BGR, 160, 120);
+    const cv::Mat bg = make_background(cv::Size(160, 120));
+    for (int i = 0; i < 3; ++i)
+      gst_buffer_unref(gst_harness_push_and_pull(t.h, buffer_from_bgr(bg, info, i)));
+    // The sink saw frame 2 (0.2 s) 0.25 s late: nothing before 0.45 s is in time any more.
+    ASSERT_TRUE(gst_harness_push_upstream_event(
+        t.h, gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 1.5, GST_MSECOND * 250, GST_MSECOND * 200)));
+    ASSERT_EQ(gst_harness_push(t.h, buffer_from_bgr(bg, info, 3)), GST_FLOW_OK);
+    ASSERT_EQ(gst_harness_push(t.h, buffer_from_bgr(bg, info, 4)), GST_FLOW_OK);
+    ASSERT_EQ(gst_harness_push(t.h, buffer_from_bgr(bg, info, 5)), GST_FLOW_OK);
+    EXPECT_EQ(gst_harness_buffers_received(t.h), qos ? 4u : 6u);
+    GstBuffer *next = nullptr;
+    while (GstBuffer *b = gst_harness_try_pull(t.h)) {
+      if (next)
+        gst_buffer_unref(next);
+      next = b;
+    }
+    ASSERT_NE(next, nullptr);
+    EXPECT_EQ(GST_BUFFER_PTS(next), GST_MSECOND * 500);
+    EXPECT_EQ(GST_BUFFER_IS_DISCONT(next), qos) << "the frame after the dropped ones";
+    EXPECT_NE(gst_buffer_get_loco_mask_meta(next), nullptr);
+    gst_buffer_unref(next);
+    GstMessage *m = gst_bus_pop_filtered(bus, GST_MESSAGE_QOS);
+    EXPECT_EQ(m != nullptr, qos) << "a QoS message for the drops";
+    if (m)
+      gst_message_unref(m);
+    gst_element_set_bus(t.h->element, nullptr);
+    gst_object_unref(bus);
+  }
+}

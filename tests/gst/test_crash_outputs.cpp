@@ -36,7 +36,9 @@ std::string env(const char *name)
   return v ? v : "";
 }
 
-// The chain writing all three outputs into dir; sync=true paces it at the scene's 25 fps.
+// The chain writing all three outputs into dir; sync=true paces it at the scene's 25 fps. On a
+// slow machine (sanitizers) frames then reach the sink late, and bgsub would answer QoS by
+// dropping some: qos=false analyses every frame, whose lines are checked one by one.
 std::vector<std::string> chain(const fs::path &scene, const fs::path &dir)
 {
   return {"gst-launch-1.0",
@@ -48,6 +50,7 @@ std::vector<std::string> chain(const fs::path &scene, const fs::path &dir)
           "videoconvert",
           "!",
           "bgsub",
+          "qos=false",
           "!",
           "humantrack",
           "camera=" + (scene / "camera.yml").string(),

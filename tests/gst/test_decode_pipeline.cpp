@@ -22,6 +22,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <functional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -464,4 +465,103 @@ TEST(DecodePipeline, TreadmillRunIsTrackedWithItsCadence)
   ASSERT_GT(run_frames, 50);
   std::printf("running cadence within 10 %% of the truth on %d of %d frames\n", close, run_frames);
   EXPECT_GE(double(close) / run_frames, 0.9);
+}
+
+namespace
+{
+
+// Runs a pipeline to its end, dropping before the element named "first" the buffers for which
+// drop(n) holds (n counts the buffers that reached it): as a live source that falls behind,
+// or bgsub answering QoS, loses frames. Empty on success, else the error.
+std::string run_dropping(const std::string &launch, const std::function<bool(int)> &drop)
+{
+  GError *err = nullptr;
+  GstElement *pipe = gst_parse_launch(launch.c_str(), &err);
+  if (!pipe || err) {
+    const std::string what = err ? err->message : "cannot build the pipeline";
+    g_clear_error(&err);
+    if (pipe)
+      gst_object_unref(pipe);
+    return what;
+  }
+  GstElement *first = gst_bin_get_by_name(GST_BIN(pipe), "first");
+  GstPad *pad = gst_element_get_static_pad(first, "sink");
+  struct Dropper {
+    std::function<bool(int)> drop;
+    int n = 0;
+  } dropper{drop};
+  gst_pad_add_probe(
+      pad, GST_PAD_PROBE_TYPE_BUFFER,
+      [](GstPad *, GstPadProbeInfo *, gpointer data) {
+        Dropper *d = static_cast<Dropper *>(data);
+        return d->drop(d->n++) ? GST_PAD_PROBE_DROP : GST_PAD_PROBE_OK;
+      },
+      &dropper, nullptr);
+  gst_element_set_state(pipe, GST_STATE_PLAYING);
+  GstBus *bus = gst_element_get_bus(pipe);
+  GstMessage *m = gst_bus_timed_pop_filtered(bus, 300 * GST_SECOND,
+                                             GstMessageType(GST_MESSAGE_EOS | GST_MESSAGE_ERROR));
+  std::string error = m ? "" : "no end within 300 s";
+  if (m && GST_MESSAGE_TYPE(m) == GST_MESSAGE_ERROR) {
+    GError *e = nullptr;
+    gst_message_parse_error(m, &e, nullptr);
+    error = e ? e->message : "error";
+    g_clear_error(&e);
+  }
+  if (m)
+    gst_message_unref(m);
+  gst_element_set_state(pipe, GST_STATE_NULL);
+  gst_object_unref(bus);
+  gst_object_unref(pad);
+  gst_object_unref(first);
+  gst_object_unref(pipe);
+  return error;
+}
+
+} // namespace
+
+// Frames lost before the chain (every third of frames 25-99 of tests/scenes/walk_stand_run.json,
+// while the person walks and stops): each frame that came is decoded under its own number, and
+// against the truth its mode and phase are as right as with every frame (measured: mode 0.989
+// and phase within +-1 0.857 of 92 scored frames, against 0.971 and 0.793 of 102: the phase
+// moves on through the missing frames at the walker's pace). Decoded as if consecutive, the
+// frames after the first gap would take the numbers of the missing ones.
+TEST(DecodePipeline, FramesLostBeforeTheChainAreDecodedThrough)
+{
+  REQUIRE_MOCAP();
+  const fs::path dir = fresh_dir("decode-frames-lost");
+  const locomotion::Scene scene = test_scene("walk_stand_run.json");
+  locomotion::render_scene(scene, dir.string());
+  const std::vector<locomotion::TruthFrame> truth =
+      locomotion::read_truth((dir / "truth.jsonl").string());
+  auto lost = [](int n) { return n >= 25 && n < 100 && n % 3 == 0; };
+  locomotion::DecodeScoreParams p;
+  p.fps = scene.fps;
+  std::vector<locomotion::DecodeScores> scores;
+  for (bool drop : {false, true}) {
+    const std::string json = (dir / (drop ? "gapped.jsonl" : "whole.jsonl")).string();
+    const std::string error =
+        run_dropping("filesrc location=\"" + (dir / "video.avi").string() +
+                         "\" ! decodebin ! videoconvert ! bgsub name=first ! humantrack camera=\"" +
+                         (dir / "camera.yml").string() +
+                         "\" ! motionflow ! locomotiondecode "
+                         "json-location=\"" +
+                         json + "\" ! fakesink",
+                     [&](int n) { return drop && lost(n); });
+    ASSERT_EQ(error, "");
+    const std::vector<locomotion::TruthFrame> decoded = locomotion::read_truth(json);
+    std::vector<locomotion::TruthFrame> came;
+    for (const locomotion::TruthFrame &f : truth)
+      if (!drop || !lost(f.frame))
+        came.push_back(f);
+    ASSERT_EQ(decoded.size(), came.size()) << "a line for each frame that came";
+    for (size_t i = 0; i < decoded.size(); ++i)
+      ASSERT_EQ(decoded[i].frame, came[i].frame) << "numbered as in the video";
+    scores.push_back(locomotion::score_decoding(came, decoded, p));
+    std::printf("%s: %d frames scored, mode accuracy %.3f, phase within +-1 %.3f\n",
+                drop ? "every third of frames 25-99 lost" : "every frame", scores.back().scored,
+                scores.back().mode_accuracy, scores.back().phase.within1);
+  }
+  EXPECT_GE(scores[1].mode_accuracy, scores[0].mode_accuracy - 0.05);
+  EXPECT_GE(scores[1].phase.within1, scores[0].phase.within1 - 0.1);
 }

@@ -557,3 +557,44 @@ TEST(LocomotionDecode, AModelThatIsNoPersonIsRefusedAtStart)
   gst_object_unref(e);
   gst_object_unref(bus);
 }
+
+// Frames missing from the stream (a live source that fell behind, bgsub answering QoS): the
+// frames that come keep their numbers in the video, in the streaming and the offline JSON Lines
+// alike; the decoder goes through the missing ones (DecodePipeline.FramesLostBeforeTheChainAre-
+// DecodedThrough checks the phases), but nothing is released or written for a frame that never
+// came.
+TEST(LocomotionDecode, FramesMissingFromTheStreamAreDecodedThrough)
+{
+  const fs::path dir = temp_dir("gap");
+  const std::string json = (dir / "out.jsonl").string();
+  const std::string offline = (dir / "offline.jsonl").string();
+  {
+    Harness t("latency=5 json-location=\"" + json + "\" offline-json-location=\"" + offline + "\"");
+    gst_harness_set_src_caps_str(t.h, kCaps);
+    guint pushed = 0;
+    for (int i = 0; i < 60; ++i)
+      if (i < 20 || i >= 27) {
+        ASSERT_EQ(gst_harness_push(t.h, frame(i)), GST_FLOW_OK);
+        ++pushed;
+      }
+    ASSERT_TRUE(gst_harness_push_event(t.h, gst_event_new_eos()));
+    ASSERT_EQ(gst_harness_buffers_received(t.h), pushed) << "a buffer out for each in";
+    for (guint k = 0; k < pushed; ++k) {
+      GstBuffer *b = gst_harness_pull(t.h);
+      const GstLocoStateMeta *m = gst_buffer_get_loco_state_meta(b);
+      EXPECT_TRUE(m && m->n_states == 1) << "buffer " << k;
+      gst_buffer_unref(b);
+    }
+  }
+  for (const std::string &path : {json, offline}) {
+    const std::vector<locomotion::TruthFrame> lines = locomotion::read_truth(path);
+    ASSERT_EQ(lines.size(), 53u) << path << ": a line for each frame that came";
+    for (size_t k = 0; k < lines.size(); ++k) {
+      const int expected = k < 20 ? int(k) : int(k) + 7;
+      EXPECT_EQ(lines[k].frame, expected) << path;
+      ASSERT_TRUE(lines[k].pts.has_value());
+      EXPECT_EQ(*lines[k].pts, std::int64_t(gst_util_uint64_scale(expected, GST_SECOND, 25)));
+      EXPECT_EQ(lines[k].tracks.size(), 1u) << path << ": frame " << expected;
+    }
+  }
+}

@@ -152,6 +152,33 @@ TEST(MotionFlow, StillFrameGivesZeroFlow)
   gst_harness_teardown(h);
 }
 
+// Flow is measured between consecutive frames only: after frames missing from the stream (a
+// gap in the timestamps), or a discontinuity, the frame has no flow (motion over two frame
+// periods is not what the decoder's templates of one show); the next one has it again.
+TEST(MotionFlow, NoFlowAcrossMissingFramesOrADiscontinuity)
+{
+  GstHarness *h = gst_harness_new("motionflow");
+  gst_harness_set_src_caps_str(h, caps_string("BGR", kW, kH).c_str());
+  const GstVideoInfo info = bgr_info();
+  auto fields = [&](GstBuffer *in) {
+    GstBuffer *out = gst_harness_push_and_pull(h, in);
+    const GstLocoFlowMeta *fm = out ? gst_buffer_get_loco_flow_meta(out) : nullptr;
+    const guint n = fm ? fm->n_fields : G_MAXUINT;
+    if (out)
+      gst_buffer_unref(out);
+    return n;
+  };
+  EXPECT_EQ(fields(frame({50, 50}, info, 0)), 0u) << "nothing to compare with";
+  EXPECT_EQ(fields(frame({51, 50}, info, 1)), 1u);
+  EXPECT_EQ(fields(frame({54, 50}, info, 4)), 0u) << "frames 2 and 3 never came";
+  EXPECT_EQ(fields(frame({55, 50}, info, 5)), 1u);
+  GstBuffer *discont = frame({56, 50}, info, 6);
+  GST_BUFFER_FLAG_SET(discont, GST_BUFFER_FLAG_DISCONT);
+  EXPECT_EQ(fields(discont), 0u) << "a discontinuity";
+  EXPECT_EQ(fields(frame({57, 50}, info, 7)), 1u);
+  gst_harness_teardown(h);
+}
+
 TEST(MotionFlow, FlowOnlyInsideTrackBoxesAndOnForeground)
 {
   GstHarness *h = gst_harness_new("motionflow");

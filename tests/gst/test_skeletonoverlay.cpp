@@ -392,6 +392,31 @@ TEST(SkeletonOverlay, LostTracksAreNotDrawn)
   gst_harness_teardown(h);
 }
 
+// As videoconvert does, the overlay answers QoS (qos, on by default): once the sink says frames
+// reach it late, a frame already late is not drawn but dropped; qos=false draws every frame.
+TEST(SkeletonOverlay, AnswersQosByDroppingLateFrames)
+{
+  const GstVideoInfo info = padded_info(GST_VIDEO_FORMAT_BGRx);
+  const cv::Mat scene = make_background(cv::Size(kW, kH), 5);
+  for (const bool qos : {true, false}) {
+    SCOPED_TRACE(qos ? "qos=true (default)" : "qos=false");
+    GstHarness *h = overlay_harness(qos ? "" : "qos=false", info);
+    auto push = [&](int i) {
+      GstBuffer *in = buffer_of(scene, info);
+      GST_BUFFER_PTS(in) = i * GST_SECOND / 10;
+      GST_BUFFER_DURATION(in) = GST_SECOND / 10;
+      EXPECT_EQ(gst_harness_push(h, in), GST_FLOW_OK);
+    };
+    push(0);
+    ASSERT_TRUE(gst_harness_push_upstream_event(
+        h, gst_event_new_qos(GST_QOS_TYPE_UNDERFLOW, 1.5, GST_MSECOND * 250, 0)));
+    push(1); // 0.1 s: before 0.25 s, late
+    push(3);
+    EXPECT_EQ(gst_harness_buffers_received(h), qos ? 2u : 3u);
+    gst_harness_teardown(h);
+  }
+}
+
 TEST(SkeletonOverlay, WithoutMetasFramesPassUnchangedWithOneWarning)
 {
   const GstVideoInfo info = padded_info(GST_VIDEO_FORMAT_NV12);
