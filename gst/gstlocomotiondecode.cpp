@@ -1333,11 +1333,11 @@ static void gst_locomotion_decode_restart (GstLocomotionDecode *self);
 
 /* Frames missing before this buffer (a live source fell behind, or an element upstream answered
  * QoS by dropping them) are decoded as frames in which each track of the last frame went on at
- * its velocity, without flow: the speed keeps its mode (as evidence-free frames, a gap of a few
- * frames let walkers' paths go through standing, which a max-product path pays less for than
- * for phase steps it cannot see), the phase moves on at its pace, and the held frames keep
- * their time. They have no buffer, so they are never released, nor written to the JSON
- * Lines. */
+ * its velocity, without flow: the phase moves on at its pace, the held frames keep their time,
+ * and the speed keeps the mode (frames without any evidence let a walker's best path go
+ * through standing, which costs it less than phase steps it cannot see: walk_turn_640 with half
+ * its frames lost had 17 walking frames decided as standing). They have no buffer, so they are
+ * never released, nor written to the JSON Lines. */
 static GstFlowReturn
 gst_locomotion_decode_fill_gap (GstLocomotionDecode *self, gint64 missing)
 {
@@ -1516,6 +1516,8 @@ gst_locomotion_decode_sink_event (GstPad *pad, GstObject *parent, GstEvent *even
       return gst_pad_event_default (pad, parent, event);
     case GST_EVENT_SEGMENT:
       gst_event_copy_segment (event, &p->segment);
+      /* Timestamps of another segment are not comparable: no gap is read across it. */
+      p->last_pts = GST_CLOCK_TIME_NONE;
       break;
     case GST_EVENT_EOS: {
       const bool ok = gst_locomotion_decode_drain (self) != GST_FLOW_ERROR &&

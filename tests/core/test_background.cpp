@@ -272,33 +272,44 @@ TEST(BackgroundSubtractor, SmallBlobsAreDroppedByTheirBottomRowsMinimum)
 namespace
 {
 
-// A far person's silhouette on a textured background: a body 4 px wide over two legs 2 px
-// wide (the part the clean-up's opening erases), bright so that it is never shadow. Returns the
-// blobs found in its last frame, after `heights` (if any) were given to the subtractor.
-std::vector<Blob> thin_figure_blobs(const std::vector<float> *heights, cv::Mat *mask_out = nullptr)
+// The blobs of the last of 40 noisy frames of bg, drawn on by draw(frame, i) (a figure from
+// frame 30 on); the last mask into mask_out if given.
+std::vector<Blob> last_blobs(BackgroundSubtractor &sub, const cv::Mat &bg,
+                             const std::function<void(cv::Mat &, int)> &draw, cv::Mat *mask_out)
 {
-  const cv::Size size(160, 120);
-  const cv::Mat bg = make_background(size);
   std::mt19937 rng(11);
-  BackgroundSubtractor sub; // morph_size 3, min_blob_area 50
-  if (heights)
-    sub.set_person_heights(*heights);
   cv::Mat mask;
   std::vector<Blob> blobs;
   for (int i = 0; i < 40; ++i) {
     cv::Mat frame = bg.clone();
-    if (i >= 30) {
-      const int x = 40 + 2 * (i - 30);
-      frame(cv::Rect(x, 50, 4, 12)).setTo(cv::Scalar(240, 240, 250)); // 48 px
-      frame(cv::Rect(x - 1, 62, 2, 12)).setTo(cv::Scalar(240, 240, 250));
-      frame(cv::Rect(x + 3, 62, 2, 12)).setTo(cv::Scalar(240, 240, 250));
-    }
+    draw(frame, i);
     add_noise(frame, rng);
     sub.apply(frame, mask, blobs);
   }
   if (mask_out)
     *mask_out = mask.clone();
   return blobs;
+}
+
+// A far person's silhouette on a textured background: a body 4 px wide over two legs 2 px
+// wide (the part the clean-up's opening erases), bright so that it is never shadow. Returns the
+// blobs found in its last frame, after `heights` (if any) were given to the subtractor.
+std::vector<Blob> thin_figure_blobs(const std::vector<float> *heights, cv::Mat *mask_out = nullptr)
+{
+  BackgroundSubtractor sub; // morph_size 3, min_blob_area 50
+  if (heights)
+    sub.set_person_heights(*heights);
+  return last_blobs(
+      sub, make_background(cv::Size(160, 120)),
+      [](cv::Mat &frame, int i) {
+        if (i < 30)
+          return;
+        const int x = 40 + 2 * (i - 30);
+        frame(cv::Rect(x, 50, 4, 12)).setTo(cv::Scalar(240, 240, 250)); // 48 px
+        frame(cv::Rect(x - 1, 62, 2, 12)).setTo(cv::Scalar(240, 240, 250));
+        frame(cv::Rect(x + 3, 62, 2, 12)).setTo(cv::Scalar(240, 240, 250));
+      },
+      mask_out);
 }
 
 } // namespace
@@ -643,26 +654,18 @@ namespace
 std::vector<Blob> dark_figure_blobs(const BackgroundParams &params,
                                     const std::vector<float> &heights, cv::Mat *mask_out = nullptr)
 {
-  const cv::Size size(160, 120);
-  const cv::Mat ground(size, CV_8UC3, cv::Scalar(140, 150, 160));
-  const cv::Scalar dark(98, 105, 112);
   BackgroundSubtractor sub(params);
   sub.set_person_heights(heights);
-  std::mt19937 rng(5);
-  cv::Mat mask;
-  std::vector<Blob> blobs;
-  for (int i = 0; i < 40; ++i) {
-    cv::Mat frame = ground.clone();
-    if (i >= 30) {
-      frame(cv::Rect(40 + 2 * (i - 30), 50, 5, 24)).setTo(dark);
-      frame(cv::Rect(100 - 2 * (i - 30), 90, 30, 3)).setTo(dark);
-    }
-    add_noise(frame, rng);
-    sub.apply(frame, mask, blobs);
-  }
-  if (mask_out)
-    *mask_out = mask.clone();
-  return blobs;
+  return last_blobs(
+      sub, cv::Mat(120, 160, CV_8UC3, cv::Scalar(140, 150, 160)),
+      [](cv::Mat &frame, int i) {
+        if (i < 30)
+          return;
+        const cv::Scalar dark(98, 105, 112);
+        frame(cv::Rect(40 + 2 * (i - 30), 50, 5, 24)).setTo(dark);
+        frame(cv::Rect(100 - 2 * (i - 30), 90, 30, 3)).setTo(dark);
+      },
+      mask_out);
 }
 
 } // namespace
