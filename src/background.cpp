@@ -428,7 +428,7 @@ void BackgroundSubtractor::fit_cleanup()
 {
   row_cleaned_.clear();
   row_min_area_.clear();
-  some_rows_kept_ = false;
+  kept_rows_ = 0;
   // Rows a run must be scanned over for restore_upright_shadows: to the last row whose person
   // it applies to and past it by the widest gap, so that a run going on below ends below and is
   // left alone there, as a scan of the whole frame would (0: none applies).
@@ -452,7 +452,7 @@ void BackgroundSubtractor::fit_cleanup()
     if (params_.cleanup_statures > 0 && params_.morph_size > 0 &&
         h < params_.cleanup_statures * params_.morph_size) {
       row_cleaned_[y] = 0;
-      some_rows_kept_ = true;
+      kept_rows_ = static_cast<int>(std::min(n, y + 2));
     }
     if (params_.small_person_area > 0)
       row_min_area_[y] = std::min(params_.min_blob_area,
@@ -762,9 +762,9 @@ void BackgroundSubtractor::finish(const cv::Mat &frame, cv::Mat &mask, std::vect
   // Person heights for another frame size (set before a resize) are not this frame's.
   const bool fitted = row_min_area_.size() == static_cast<size_t>(mask.rows);
   if (!kernel_.empty()) {
-    const bool keep_small = fitted && some_rows_kept_;
+    const bool keep_small = fitted && kept_rows_ > 0;
     if (keep_small)
-      mask.copyTo(uncleaned_);
+      mask.rowRange(0, kept_rows_).copyTo(uncleaned_);
     cv::morphologyEx(mask, mask, cv::MORPH_OPEN, kernel_);
     cv::morphologyEx(mask, mask, cv::MORPH_CLOSE, kernel_);
     if (keep_small)
@@ -791,18 +791,21 @@ void BackgroundSubtractor::keep_small_regions(cv::Mat &mask)
 {
   // A region's bottom row is where its feet would be: that row's person tells its size (rows
   // above it see farther ground, and smaller people, than the one whose body covers them).
-  const int n =
-      cv::connectedComponentsWithStats(uncleaned_, labels_, stats_, centroids_, 8, CV_32S);
+  // Only the kept rows are labelled: a region cut off at their last row has its bottom there,
+  // in a cleaned row, and is left as cleaned, as it would be whole.
+  const int n = cv::connectedComponentsWithStats(uncleaned_, kept_labels_, kept_stats_,
+                                                 kept_centroids_, 8, CV_32S);
   for (int i = 1; i < n; ++i) {
-    const cv::Rect r(stats_.at<int>(i, cv::CC_STAT_LEFT), stats_.at<int>(i, cv::CC_STAT_TOP),
-                     stats_.at<int>(i, cv::CC_STAT_WIDTH), stats_.at<int>(i, cv::CC_STAT_HEIGHT));
+    const cv::Rect r(
+        kept_stats_.at<int>(i, cv::CC_STAT_LEFT), kept_stats_.at<int>(i, cv::CC_STAT_TOP),
+        kept_stats_.at<int>(i, cv::CC_STAT_WIDTH), kept_stats_.at<int>(i, cv::CC_STAT_HEIGHT));
     if (row_cleaned_[static_cast<size_t>(r.y + r.height - 1)])
       continue;
     // Inside its box: its own pixels as found, the background around them as found too (no
     // closing); other regions' pixels as cleaned.
     for (int y = r.y; y < r.y + r.height; ++y) {
       uchar *m = mask.ptr<uchar>(y);
-      const int *l = labels_.ptr<int>(y);
+      const int *l = kept_labels_.ptr<int>(y);
       for (int x = r.x; x < r.x + r.width; ++x)
         if (l[x] == i)
           m[x] = kMaskForeground;

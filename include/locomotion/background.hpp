@@ -231,16 +231,19 @@ private:
   std::vector<float> person_heights_;
   std::vector<unsigned char> row_cleaned_;
   std::vector<int> row_min_area_;
-  bool some_rows_kept_ = false; // a row is not cleaned
+  // Rows of the top of the mask that hold every region whose bottom row is not cleaned: to the
+  // last such row and one more, so that a region going on below it ends in a cleaned row there
+  // (0: every row is cleaned).
+  int kept_rows_ = 0;
   // restore_upright_shadows' scratch: per column, the open run of mask (first and last row,
   // shadow pixels), and the runs found upright.
   struct ColumnRun {
     int top = -1, last = -1, shadows = 0;
   };
   std::vector<ColumnRun> column_runs_;
-  std::vector<cv::Vec3i> upright_runs_; // column, first row, last row
-  int upright_end_ = 0;                 // rows scanned (see fit_cleanup)
-  cv::Mat uncleaned_;
+  std::vector<cv::Vec3i> upright_runs_;                           // column, first row, last row
+  int upright_end_ = 0;                                           // rows scanned (see fit_cleanup)
+  cv::Mat uncleaned_, kept_labels_, kept_stats_, kept_centroids_; // of the kept_rows_ only
   // Restores into the cleaned mask the regions of uncleaned_ whose bottom row is not cleaned.
   void keep_small_regions(cv::Mat &mask);
   // Applies person_heights_ to the current settings (after set_cleanup, set_person_heights).
