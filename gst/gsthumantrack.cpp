@@ -48,6 +48,7 @@
 #include "gstlococonvert.h"
 #include "gstlocoevents.h"
 #include "gstlocoframe.h"
+#include "gstlocogap.h"
 
 #include <gst/locomotion/locomotion.h>
 #include <gst/video/video.h>
@@ -112,6 +113,8 @@ struct GstHumanTrackPrivate {
   /* After a flushing seek the next frame is numbered by its stream position. */
   bool renumber = false;
   double last_t = -1;
+  /* The last buffer's timestamp, to count the frames missing before the next one. */
+  GstClockTime last_pts = GST_CLOCK_TIME_NONE;
   bool warned_no_mask = false;
   bool sent_empty_hold = true;
   bool camera_event_due = true; /* the camera event goes out before the next buffer */
@@ -443,6 +446,7 @@ gst_human_track_stop (GstBaseTransform *trans)
   p->tracker.reset ();
   p->camera.reset ();
   p->frame = 0;
+  p->last_pts = GST_CLOCK_TIME_NONE;
   p->renumber = false;
   p->last_t = -1;
   p->warned_no_mask = false;
@@ -498,9 +502,13 @@ gst_human_track_sink_event (GstBaseTransform *trans, GstEvent *event)
     if (p->tracker)
       p->tracker->reset ();
     p->last_t = -1;
+    p->last_pts = GST_CLOCK_TIME_NONE;
     p->confirmed.clear ();
     p->renumber = true;
   }
+  /* Timestamps of another segment are not comparable: no gap is read across it. */
+  if (GST_EVENT_TYPE (event) == GST_EVENT_SEGMENT)
+    p->last_pts = GST_CLOCK_TIME_NONE;
   return GST_BASE_TRANSFORM_CLASS (parent_class)->sink_event (trans, event);
 }
 
@@ -567,6 +575,10 @@ gst_human_track_transform_ip (GstBaseTransform *trans, GstBuffer *buf)
     }
     p->renumber = false;
   }
+  /* Frames that never came (a live source fell behind, or an element upstream answered QoS):
+   * the frame number, and the capture time counted from it at a stated framerate, skip them. */
+  p->frame += (guint64)loco_frames_missing (p->last_pts, GST_BUFFER_PTS (buf), &p->info);
+  p->last_pts = GST_BUFFER_PTS (buf);
 
   GstLocoMaskMeta *mask_meta = gst_buffer_get_loco_mask_meta (buf);
   if (!mask_meta) {

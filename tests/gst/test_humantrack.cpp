@@ -218,6 +218,30 @@ TEST(HumanTrack, StatedFrameRateOverridesTheTimestamps)
   EXPECT_NEAR(t.speed, 1.2, 0.15);
 }
 
+// Frames that never came (every third one from frame 12 on, as a live source that falls behind
+// or QoS drops them): the capture time at the stated rate skips them, so the speed stays the
+// person's. Counted one frame period per buffer, it would come out about 1.4 times too high.
+TEST(HumanTrack, FramesMissingFromTheStreamKeepTheCaptureTime)
+{
+  PipelineRun told("humantrack framerate=7/1 camera=" + default_camera());
+  const locomotion::Camera cam = locomotion::Camera::load(default_camera());
+  GstLocoTrack last{};
+  for (int i = 0; i < 33; ++i) { // at frame 34 the person reaches the image's border
+    if (i >= 12 && i % 3 == 0)
+      continue;
+    GstBuffer *out = gst_harness_push_and_pull(
+        told.h, person_frame(cam, -1.5 + 1.2 * i / 7, 9.0, i, GST_SECOND / 10));
+    ASSERT_NE(out, nullptr);
+    GstLocoTrackMeta *tm = gst_buffer_get_loco_track_meta(out);
+    ASSERT_NE(tm, nullptr);
+    if (tm->n_tracks == 1)
+      last = tm->tracks[0];
+    gst_buffer_unref(out);
+  }
+  EXPECT_EQ(last.status, GST_LOCO_TRACK_CONFIRMED);
+  EXPECT_NEAR(last.speed, 1.2, 0.15);
+}
+
 TEST(HumanTrack, ALostTrackEndsAfterDropTimeOfCaptureTime)
 {
   // One person walks for 20 frames, then the masks are empty. drop-time is in capture time:
