@@ -26,13 +26,7 @@ inline bool find_model(std::string &path)
 // 640 × 480, 4 m up, tilted down 20°, looking along +Y, 600 px focal length.
 inline locomotion::Camera test_camera()
 {
-  locomotion::SimpleCameraSpec spec;
-  spec.image_width = 640;
-  spec.image_height = 480;
-  spec.focal_length_px = 600;
-  spec.camera_height_m = 4.0;
-  spec.tilt_deg = 20;
-  return locomotion::Camera::from_simple(spec);
+  return locomotion::Camera::from_simple({640, 480, 600, 4.0, 20});
 }
 
 } // namespace loco_test_model

@@ -275,8 +275,9 @@ TEST(PersonDetector, HeightToleranceHoldsAFewPixelsOfASmallPerson)
     const auto people = detect(scene);
     const bool far = y > 20;
     ASSERT_EQ(people.size(), far ? 1u : 0u) << "1.36 m at " << y << " m";
-    if (far)
+    if (far) {
       EXPECT_NEAR(people[0].height_m, 1.36, 0.08);
+    }
   }
   // A mask at half resolution measures the same far person the same way.
   Scene coarse(cam, 2);
@@ -326,13 +327,7 @@ TEST(PersonDetector, PiecesInsideAnExpectedBoxMakeOnePerson)
 TEST(PersonDetector, PersonImageHeightsPerRow)
 {
   // The small_far camera: the horizon at row 239.5 - 540 tan 10° ≈ 144.3.
-  locomotion::SimpleCameraSpec s;
-  s.image_width = 640;
-  s.image_height = 480;
-  s.focal_length_px = 540;
-  s.camera_height_m = 6.5;
-  s.tilt_deg = 10;
-  const Camera cam = Camera::from_simple(s);
+  const Camera cam = Camera::from_simple({640, 480, 540, 6.5, 10});
   std::vector<double> rows;
   person_image_heights(cam, 1.5, rows);
   ASSERT_EQ(rows.size(), 480u);

@@ -21,13 +21,7 @@ using locomotion::Camera;
 // is world +X); the image centre sees the ground 8.6 m away.
 inline Camera test_camera()
 {
-  locomotion::SimpleCameraSpec s;
-  s.image_width = 640;
-  s.image_height = 480;
-  s.focal_length_px = 600;
-  s.camera_height_m = 4;
-  s.tilt_deg = 25;
-  return Camera::from_simple(s);
+  return Camera::from_simple({640, 480, 600, 4.0, 25});
 }
 
 // A mask at frame resolution divided by scale, with helpers to draw world objects on it.
